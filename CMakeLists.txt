@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(Vantage VERSION 0.1.0 LANGUAGES CXX)
+
+option(VANTAGE_BUILD_GUI "Build the ImGui/OpenGL authoring tool (needs GLFW, OpenGL, Dear ImGui)" ON)
+option(VANTAGE_WERROR "Treat compiler warnings as errors" ON)
+option(VANTAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VANTAGE_BUILD_BENCH "Build the Google Benchmark target vantage_bench" ON)
+set(VANTAGE_DATA_DIR "${PROJECT_SOURCE_DIR}/.cache/data" CACHE PATH
+    "Folder with the panoramas extracted by scripts/setup.sh")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings (and sanitizers) travel on an interface target that every project target links.
+add_library(vantage_warnings INTERFACE)
+target_compile_options(vantage_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wcast-align -Wunused -Woverloaded-virtual)
+if(VANTAGE_WERROR)
+  target_compile_options(vantage_warnings INTERFACE -Werror)
+endif()
+if(VANTAGE_SANITIZE)
+  target_compile_options(vantage_warnings INTERFACE -fsanitize=address,undefined
+                         -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(vantage_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(nlohmann_json 3.2 REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+if(VANTAGE_BUILD_GUI)
+  add_subdirectory(ui)
+endif()
+add_subdirectory(app)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,16 @@
+vantage_add_test(core rotation rotation_test.cpp)
+vantage_add_test(core camera camera_test.cpp)
+vantage_add_test(core sensor_calibration sensor_calibration_test.cpp)
+
+# The core never sees a window: no GLFW, ImGui or OpenGL header anywhere under core/.
+add_test(NAME core/no_gui_includes
+         COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/core
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gui_includes.cmake)
+
+# Every C++ file is formatted with the repository's .clang-format.
+find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
+if(CLANG_FORMAT)
+  add_test(NAME core/clang_format
+           COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DCLANG_FORMAT=${CLANG_FORMAT}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+endif()
