@@ -27,10 +27,10 @@ struct MatchOptions {
 };
 
 struct MatchResult {
-  bool reliable = false;        // similarity >= minSimilarity and peak not on the border
+  bool reliable = false;         // similarity >= minSimilarity and peak not on the border
   Vec2 offsetPx = Vec2::Zero();  // sub-pixel (u, v) of the template centre from the
                                  // target centre, in the target's (roll-removed) axes
-  double similarity = 0.0;      // at the integer peak; see MatchOptions
+  double similarity = 0.0;       // at the integer peak; see MatchOptions
   double distinctiveness = 0.0;  // best minus the best similarity outside the peak's 3x3
   bool onBorder = false;         // integer peak on the edge of the search window
 };
