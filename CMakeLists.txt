@@ -5,6 +5,7 @@ option(VANTAGE_BUILD_GUI "Build the ImGui/OpenGL authoring tool (needs GLFW, Ope
 option(VANTAGE_WERROR "Treat compiler warnings as errors" ON)
 option(VANTAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VANTAGE_BUILD_BENCH "Build the Google Benchmark target vantage_bench" ON)
+option(VANTAGE_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 set(VANTAGE_DATA_DIR "${PROJECT_SOURCE_DIR}/.cache/data" CACHE PATH
     "Folder with the panoramas extracted by scripts/setup.sh")
 
@@ -39,8 +40,14 @@ if(VANTAGE_BUILD_GUI)
   add_subdirectory(ui)
 endif()
 add_subdirectory(app)
+if(VANTAGE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(VANTAGE_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

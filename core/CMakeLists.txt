@@ -1,14 +1,50 @@
 # vantage_core: the library every executable shares. No GLFW, ImGui or OpenGL here
 # (tests/core/no_gui_includes checks it).
 add_library(vantage_core STATIC
+  atomic_file.cpp
+  atomic_file.h
+  base64.cpp
+  base64.h
   camera.cpp
   camera.h
+  dataset_import.cpp
+  dataset_import.h
+  drift_compensator.cpp
+  drift_compensator.h
+  drift_corrector.cpp
+  drift_corrector.h
+  head_motion.cpp
+  head_motion.h
+  landmark.cpp
+  landmark.h
+  landmark_selector.cpp
+  landmark_selector.h
+  panorama.cpp
+  panorama.h
+  recording.cpp
+  recording.h
   rotation.cpp
   rotation.h
   sensor_calibration.cpp
   sensor_calibration.h
+  site.h
+  site_document.cpp
+  site_document.h
+  site_file.cpp
+  site_file.h
+  sensor_model.cpp
+  sensor_model.h
+  sensor_track.cpp
+  sensor_track.h
+  sha256.cpp
+  sha256.h
+  sim_random.h
+  simulator.cpp
+  simulator.h
+  template_matcher.cpp
 )
 target_include_directories(vantage_core PUBLIC ${PROJECT_SOURCE_DIR})
+set_property(SOURCE site_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS VANTAGE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(vantage_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
          nlohmann_json::nlohmann_json Threads::Threads

@@ -15,3 +15,4 @@ function(vantage_add_test layer name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(app)

@@ -1,6 +1,20 @@
 vantage_add_test(core rotation rotation_test.cpp)
 vantage_add_test(core camera camera_test.cpp)
+vantage_add_test(core panorama panorama_test.cpp)
 vantage_add_test(core sensor_calibration sensor_calibration_test.cpp)
+vantage_add_test(core encoding encoding_test.cpp)
+vantage_add_test(core atomic_file atomic_file_test.cpp)
+vantage_add_test(core site_file site_file_test.cpp)
+vantage_add_test(core recording recording_test.cpp)
+vantage_add_test(core dataset_import dataset_import_test.cpp)
+vantage_add_test(core sensor_model sensor_model_test.cpp)
+vantage_add_test(core head_motion head_motion_test.cpp)
+vantage_add_test(core simulator simulator_test.cpp)
+vantage_add_test(core landmark landmark_test.cpp)
+vantage_add_test(core drift_corrector drift_corrector_test.cpp)
+vantage_add_test(core drift_compensator drift_compensator_test.cpp)
+vantage_add_test(core site_document site_document_test.cpp)
+vantage_add_test(core template_matcher template_matcher_test.cpp)
 
 # The core never sees a window: no GLFW, ImGui or OpenGL header anywhere under core/.
 add_test(NAME core/no_gui_includes

@@ -1,0 +1,300 @@
+// vantage-site: headless authoring of site files. Each subcommand loads the site, applies
+// one edit through the same SiteDocument commands the GUI uses, and saves atomically.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "core/landmark_selector.h"
+#include "core/recording.h"
+#include "core/sensor_track.h"
+#include "core/site_document.h"
+#include "core/site_file.h"
+
+using namespace vantage;
+
+namespace {
+
+struct CliError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::string nowUtc() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+std::string describeCamera(const CameraIntrinsics& k) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%dx%d fx %.2f fy %.2f cx %.2f cy %.2f (%.1f x %.1f deg)", k.width,
+                k.height, k.fx, k.fy, k.cx, k.cy, k.hfovDeg(), k.vfovDeg());
+  return buf;
+}
+
+bool sameCamera(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  auto near = [](double x, double y) {
+    return std::abs(x - y) <= 1e-6 * std::max(1.0, std::abs(x));
+  };
+  return a.width == b.width && a.height == b.height && near(a.fx, b.fx) && near(a.fy, b.fy) &&
+         near(a.cx, b.cx) && near(a.cy, b.cy) && near(a.distortion.k1, b.distortion.k1) &&
+         near(a.distortion.k2, b.distortion.k2) && near(a.distortion.p1, b.distortion.p1) &&
+         near(a.distortion.p2, b.distortion.p2) && near(a.distortion.k3, b.distortion.k3);
+}
+
+Recording openRecordingFor(const Site& site, const std::string& dir) {
+  Recording rec = Recording::open(dir);
+  if (!sameCamera(rec.meta().camera, site.camera))
+    throw CliError("the recording's camera (" + describeCamera(rec.meta().camera) +
+                   ") differs from the site's (" + describeCamera(site.camera) + ")");
+  if (rec.sensor().empty()) throw CliError(dir + ": the recording has no sensor data");
+  return rec;
+}
+
+void checkFrame(const Recording& rec, int64_t frame) {
+  if (frame < 0 || frame >= rec.frameCount())
+    throw CliError("frame " + std::to_string(frame) + " is outside the recording (0.." +
+                   std::to_string(rec.frameCount() - 1) + ")");
+}
+
+// The calibrated orientation of the camera at a frame, from the sensor alone (eq. 5).
+Mat3 viewAtFrame(const Site& site, const Recording& rec, int64_t frame) {
+  if (!site.calibrationInfo.calibrated)
+    throw CliError("the site is not calibrated yet: run `vantage-site calibrate` first");
+  const Quat q = *sensorAt(rec.sensor(), rec.frameTimesNs()[static_cast<size_t>(frame)]);
+  return site.calibration.viewFromSensor(toMatrix(q));
+}
+
+void printLandmark(const Landmark& lm) {
+  std::printf("  %3d  %-20s az %8.3f el %7.3f  texture %8.1f uniqueness %.3f%s%s%s\n", lm.id,
+              lm.label.empty() ? "-" : lm.label.c_str(), directionAzimuthDeg(lm.directionC0),
+              directionElevationDeg(lm.directionC0), lm.quality.texture, lm.quality.uniqueness,
+              lm.quality.weakTexture ? "  [weak texture]" : "",
+              lm.quality.weakUniqueness ? "  [weak uniqueness]" : "",
+              lm.enabled ? "" : "  (disabled)");
+}
+
+CaptureOptions captureOptionsOf(const Site& site) {
+  CaptureOptions c;
+  c.templateSizePx = site.matcher.templateSizePx;
+  c.searchHalfWidthPx = site.matcher.tracker.searchHalfWidthPx;
+  c.searchHalfHeightPx = site.matcher.tracker.searchHalfHeightPx;
+  c.score = site.matcher.tracker.match.score;
+  return c;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vantage-site: create and edit Vantage site files without the GUI"};
+  app.require_subcommand(1);
+
+  // new
+  std::string newOut, newName, newFromRecording;
+  int width = 640, height = 480;
+  double hfovDeg = 51.0, vfovDeg = 39.0;
+  bool force = false;
+  auto* cmdNew = app.add_subcommand("new", "create a site file");
+  cmdNew->add_option("--out", newOut, "site file to create")->required();
+  cmdNew->add_option("--name", newName, "site name");
+  cmdNew->add_option("--camera-from", newFromRecording,
+                     "take the camera from a recording's meta.json");
+  cmdNew->add_option("--width", width, "image width px")->check(CLI::Range(16, 16384));
+  cmdNew->add_option("--height", height, "image height px")->check(CLI::Range(16, 16384));
+  cmdNew->add_option("--hfov-deg", hfovDeg, "horizontal field of view")
+      ->check(CLI::Range(1.0, 170.0));
+  cmdNew->add_option("--vfov-deg", vfovDeg, "vertical field of view (0: square pixels)")
+      ->check(CLI::Range(0.0, 170.0));
+  cmdNew->add_flag("--force", force, "replace an existing file");
+
+  // calibrate
+  std::string site, recording;
+  int64_t frame = 0;
+  double initialAzimuthDeg = 0.0, thetaSVDeg = 0.0, averageMs = 100.0;
+  auto* cmdCal =
+      app.add_subcommand("calibrate", "sensor calibration from an aligned frame (paper 5.2)");
+  cmdCal->add_option("site", site, "site file")->required();
+  cmdCal->add_option("--recording", recording, "recording folder")->required();
+  cmdCal->add_option("--at-frame", frame, "frame at which the view was aligned to R_VW^0")
+      ->required();
+  cmdCal->add_option("--initial-azimuth-deg", initialAzimuthDeg, "theta_VW^0 of the alignment")
+      ->required();
+  cmdCal->add_option("--theta-sv-deg", thetaSVDeg, "theta_SV (tuned later)");
+  cmdCal->add_option("--average-ms", averageMs, "average sensor samples over this window")
+      ->check(CLI::Range(0.0, 5000.0));
+
+  // add-landmark
+  std::string pixelText, label;
+  auto* cmdAdd =
+      app.add_subcommand("add-landmark", "capture a landmark at a pixel (paper 3.2-3.3)");
+  cmdAdd->add_option("site", site, "site file")->required();
+  cmdAdd->add_option("--recording", recording, "recording folder")->required();
+  cmdAdd->add_option("--frame", frame, "frame to pick from")->required();
+  cmdAdd->add_option("--pixel", pixelText, "X,Y in pixels")->required();
+  cmdAdd->add_option("--label", label, "label");
+
+  // auto-landmarks
+  int count = 10, everyFrames = 15;
+  double seconds = 90.0;
+  auto* cmdAuto = app.add_subcommand("auto-landmarks", "choose distinctive, well-spread landmarks");
+  cmdAuto->add_option("site", site, "site file")->required();
+  cmdAuto->add_option("--recording", recording, "recording folder")->required();
+  cmdAuto->add_option("--count", count, "how many")->check(CLI::Range(1, 1000));
+  cmdAuto->add_option("--from-frame", frame, "first frame to look at (right after calibration)");
+  cmdAuto->add_option("--seconds", seconds, "how much of the recording to look through")
+      ->check(CLI::Range(0.1, 3600.0));
+  cmdAuto->add_option("--every-frames", everyFrames, "look at one frame in this many")
+      ->check(CLI::Range(1, 10000));
+
+  // set-theta-sv
+  auto* cmdTheta = app.add_subcommand("set-theta-sv", "set theta_SV; theta_TW follows by eq. (11)");
+  cmdTheta->add_option("site", site, "site file")->required();
+  cmdTheta->add_option("--deg", thetaSVDeg, "theta_SV in degrees")->required();
+
+  auto* cmdInfo = app.add_subcommand("info", "print a site file");
+  cmdInfo->add_option("site", site, "site file")->required();
+  auto* cmdValidate = app.add_subcommand("validate", "check a site file and its models");
+  cmdValidate->add_option("site", site, "site file")->required();
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*cmdNew) {
+      if (std::filesystem::exists(newOut) && !force)
+        throw CliError(newOut + " exists (use --force to replace it)");
+      Site s;
+      s.name = newName.empty() ? std::filesystem::path(newOut).stem().string() : newName;
+      s.camera = newFromRecording.empty()
+                     ? CameraIntrinsics::fromFov(width, height, hfovDeg, vfovDeg)
+                     : Recording::open(newFromRecording).meta().camera;
+      saveSite(s, newOut);
+      std::printf("created %s: camera %s\n", newOut.c_str(), describeCamera(s.camera).c_str());
+      return 0;
+    }
+    if (*cmdValidate) {
+      const std::vector<SiteProblem> problems = validateSite(site);
+      for (const SiteProblem& p : problems)
+        std::printf("%s: %s\n", site.c_str(), p.toString().c_str());
+      if (!problems.empty()) return 1;
+      std::printf("%s: valid\n", site.c_str());
+      return 0;
+    }
+
+    SiteDocument doc(loadSite(site));
+    if (*cmdInfo) {
+      const Site& s = doc.site();
+      std::printf("site        %s\n", s.name.c_str());
+      if (!s.notes.empty()) std::printf("notes       %s\n", s.notes.c_str());
+      std::printf("camera      %s\n", describeCamera(s.camera).c_str());
+      const SensorCalibration& c = s.calibration;
+      if (s.calibrationInfo.calibrated)
+        std::printf(
+            "calibration theta_VW0 %.3f  phi_SV %.3f  psi_SV %.3f  theta_SV %.3f  "
+            "theta_TW %.3f deg\n            %s, %s\n",
+            c.thetaVW0Deg, c.phiSVDeg, c.psiSVDeg, c.thetaSVDeg, c.thetaTWDeg,
+            s.calibrationInfo.createdUtc.c_str(), s.calibrationInfo.method.c_str());
+      else
+        std::printf("calibration none yet\n");
+      const TrackerOptions& t = s.matcher.tracker;
+      std::printf(
+          "matcher     N %d  m %d  n %d  %s  min similarity %.2f  min reliable %d  %s mode\n",
+          s.matcher.templateSizePx, t.searchHalfWidthPx, t.searchHalfHeightPx,
+          t.match.score == MatchScore::kSsd ? "SSD" : "ZNCC", t.match.minSimilarity, t.minReliable,
+          t.mode == CorrectionMode::kPaper ? "paper" : "full");
+      std::printf("landmarks   %zu\n", s.landmarks.size());
+      for (const Landmark& lm : s.landmarks) printLandmark(lm);
+      for (const ModelRef& m : s.models) std::printf("model       %s\n", m.path.c_str());
+      return 0;
+    }
+
+    if (*cmdTheta) {
+      if (!doc.site().calibrationInfo.calibrated) throw CliError("the site is not calibrated yet");
+      doc.execute(commands::setThetaSV(thetaSVDeg));
+      std::printf("theta_SV %.3f deg, theta_TW %.3f deg\n", doc.site().calibration.thetaSVDeg,
+                  doc.site().calibration.thetaTWDeg);
+    } else if (*cmdCal) {
+      const Recording rec = openRecordingFor(doc.site(), recording);
+      checkFrame(rec, frame);
+      const int64_t t = rec.frameTimesNs()[static_cast<size_t>(frame)];
+      const int64_t half = static_cast<int64_t>(averageMs * 0.5e6);
+      const SensorAverage avg = averageSensor(rec.sensor(), t - half, t + half);
+      const Mat3 R_ST0 = avg.count > 0 ? avg.R_ST : toMatrix(*sensorAt(rec.sensor(), t));
+      const SensorCalibration c =
+          SensorCalibration::fromAlignment(initialAzimuthDeg, R_ST0, thetaSVDeg);
+      std::ostringstream method;
+      method << "visual cue (paper 5.2): " << std::filesystem::path(recording).filename().string()
+             << " frame " << frame << ", " << avg.count << " sensor samples averaged";
+      doc.execute(commands::setCalibration(c, {true, nowUtc(), method.str()}));
+      std::printf("R_ST^0 from %d samples (spread %.4f deg)\n", avg.count, avg.spreadDeg);
+      std::printf("phi_SV %.4f  psi_SV %.4f  theta_SV %.4f  theta_TW %.4f deg\n", c.phiSVDeg,
+                  c.psiSVDeg, c.thetaSVDeg, c.thetaTWDeg);
+    } else if (*cmdAdd) {
+      const Recording rec = openRecordingFor(doc.site(), recording);
+      checkFrame(rec, frame);
+      double x = 0, y = 0;
+      char comma = 0;
+      std::istringstream in(pixelText);
+      if (!(in >> x >> comma >> y) || comma != ',' || !std::isfinite(x) || !std::isfinite(y))
+        throw CliError("--pixel: expected X,Y, got '" + pixelText + "'");
+      const Site& s = doc.site();
+      const PinholeCamera camera(s.camera);
+      const Mat3 R = viewAtFrame(s, rec, frame);
+      std::string why;
+      auto lm =
+          captureLandmark(FrameReader(rec).read(frame), camera, R,
+                          landmarkDirection(camera, Vec2(x, y), R), captureOptionsOf(s), &why);
+      if (!lm) throw CliError("cannot capture a landmark at " + pixelText + ": " + why);
+      lm->id = s.nextLandmarkId();
+      lm->label = label;
+      lm->captureTNs = rec.frameTimesNs()[static_cast<size_t>(frame)];
+      doc.execute(commands::addLandmark(*lm));
+      std::printf("added landmark\n");
+      printLandmark(*lm);
+    } else if (*cmdAuto) {
+      const Recording rec = openRecordingFor(doc.site(), recording);
+      checkFrame(rec, frame);
+      const Site& s = doc.site();
+      const PinholeCamera camera(s.camera);
+      LandmarkSelectorOptions options;
+      options.count = count;
+      options.capture = captureOptionsOf(s);
+      std::vector<LandmarkCandidate> candidates;
+      FrameReader reader(rec);
+      const int64_t t0 = rec.frameTimesNs()[static_cast<size_t>(frame)];
+      int looked = 0;
+      for (int64_t f = frame; f < rec.frameCount(); f += everyFrames) {
+        if ((rec.frameTimesNs()[static_cast<size_t>(f)] - t0) * 1e-9 > seconds) break;
+        auto found =
+            findLandmarkCandidates(reader.read(f), camera, viewAtFrame(s, rec, f), f, options);
+        for (auto& c : found) c.landmark.captureTNs = rec.frameTimesNs()[static_cast<size_t>(f)];
+        candidates.insert(candidates.end(), std::make_move_iterator(found.begin()),
+                          std::make_move_iterator(found.end()));
+        ++looked;
+        std::fprintf(stderr, "\rlooking for landmarks: %d frames, %zu candidates", looked,
+                     candidates.size());
+      }
+      std::fprintf(stderr, "\n");
+      std::vector<LandmarkCandidate> chosen = chooseLandmarks(candidates, options, s.landmarks);
+      if (chosen.empty()) throw CliError("no usable landmark found in the frames looked at");
+      int id = s.nextLandmarkId();
+      for (LandmarkCandidate& c : chosen) {
+        c.landmark.id = id++;
+        c.landmark.label = "auto " + std::to_string(c.landmark.id);
+        doc.execute(commands::addLandmark(c.landmark));
+      }
+      std::printf("added %zu landmarks (of %zu candidates in %d frames)%s\n", chosen.size(),
+                  candidates.size(), looked,
+                  static_cast<int>(chosen.size()) < count ? ": fewer than asked" : "");
+      for (const Landmark& lm : doc.site().landmarks) printLandmark(lm);
+    }
+    if (doc.dirty()) saveSite(doc.site(), site);
+    return 0;
+  } catch (const std::exception& e) {  // SiteFileError, RecordingError, CliError...
+    std::fprintf(stderr, "vantage-site: %s\n", e.what());
+  }
+  return 1;
+}

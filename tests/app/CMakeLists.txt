@@ -1,0 +1,5 @@
+# The command-line tools, run as a user runs them.
+vantage_add_test(app vantage_sim vantage_sim_test.cpp)
+target_compile_definitions(test_app_vantage_sim PRIVATE
+  VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>")
+add_dependencies(test_app_vantage_sim vantage-sim)
