@@ -23,6 +23,8 @@ add_library(vantage_core STATIC
   panorama.h
   recording.cpp
   recording.h
+  registration_error.cpp
+  registration_error.h
   rotation.cpp
   rotation.h
   sensor_calibration.cpp

@@ -509,7 +509,9 @@ class Node {
 
  private:
   std::optional<int64_t> outOfRange(const std::string& got, int64_t lo, int64_t hi) const {
-    if (hi == std::numeric_limits<int64_t>::max()) {
+    if (lo == std::numeric_limits<int64_t>::min() && hi == std::numeric_limits<int64_t>::max()) {
+      fail("must fit a signed 64-bit integer, got " + got);
+    } else if (hi == std::numeric_limits<int64_t>::max()) {
       fail("must be at least " + std::to_string(lo) + ", got " + got);
     } else {
       fail("must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", got " + got);
@@ -1015,6 +1017,30 @@ bool isInside(const fs::path& base, const fs::path& child) {
   return true;
 }
 
+// Whether a (well-formed, relative) model path leaves the folder through symbolic links:
+// the file it finally names must be inside too, and so must any file it would name later,
+// so a dangling link on the way counts as leaving.
+std::optional<std::string> resolvesOutside(const fs::path& base, const std::string& p) {
+  std::error_code ec;
+  fs::path prefix = base;
+  for (const fs::path& part : fs::path(p)) {
+    prefix /= part;
+    const fs::file_status link = fs::symlink_status(prefix, ec);
+    if (ec || !fs::exists(link)) break;  // the rest does not exist (yet)
+    if (fs::is_symlink(link) && !fs::exists(fs::status(prefix, ec))) {
+      return "must stay inside the site's folder, but " + quote(p) +
+             " goes through a dangling symbolic link";
+    }
+  }
+  const fs::path target = fs::weakly_canonical(base / p, ec);
+  if (ec) return "cannot be resolved: " + ec.message();
+  if (!isInside(base, target)) {
+    return "must stay inside the site's folder, but " + quote(p) + " resolves to " +
+           quote(target.string());
+  }
+  return std::nullopt;
+}
+
 void readModels(const Node& arr, const std::string& siteDir, std::vector<ModelRef>& out) {
   std::map<std::string, std::string> seen;
   std::error_code ec;
@@ -1038,12 +1064,7 @@ void readModels(const Node& arr, const std::string& siteDir, std::vector<ModelRe
         if (!siteDir.empty() && !base) {
           pn.fail("cannot resolve the site's folder " + quote(siteDir));
         } else if (base) {
-          // Symbolic links count: the file the path finally names must be inside too.
-          const fs::path target = fs::weakly_canonical(*base / *p, ec);
-          if (ec || !isInside(*base, target)) {
-            pn.fail("must stay inside the site's folder, but " + quote(*p) + " resolves to " +
-                    quote(target.string()));
-          }
+          if (auto outside = resolvesOutside(*base, *p)) pn.fail(*outside);
         }
       }
     }

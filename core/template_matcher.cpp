@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#if defined(__x86_64__) || defined(__i386__)
+#if defined(__x86_64__)
 #include <immintrin.h>
 #define VANTAGE_HAVE_X86 1
 #else
@@ -60,6 +60,7 @@ constexpr int kPosRound = 1 << (kPosBits - 9);
 // with coordinates outside the image clamped to its edge.
 struct PairBuffer {
   std::vector<uint8_t> data;
+  std::vector<int32_t> rowX, rowY;  // the patch rows' first samples (see PatchWalk)
   int x0 = 0, y0 = 0, cols = 0, rows = 0;
   size_t step() const { return 2 * static_cast<size_t>(cols); }
 };
@@ -111,10 +112,11 @@ void fillPairBuffer(const cv::Mat& image, bool avx2, PairBuffer& buf) {
   (void)avx2;
 }
 
-// Where one output row samples: its first sample and the per-sample step, fixed point,
-// relative to the buffer.
-struct RowWalk {
-  int32_t x, y;
+// Where a patch samples the buffer: each row's first sample and the per-sample step along a
+// row, fixed point, relative to the buffer.
+struct PatchWalk {
+  const int32_t* rowX;
+  const int32_t* rowY;
   int32_t dx, dy;
 };
 
@@ -126,21 +128,27 @@ inline uint8_t bilinear(const uint8_t* p, int fx, int fy) {
   return static_cast<uint8_t>((left * 256 + (right - left) * fx + (1 << 15)) >> 16);
 }
 
-void sampleRowScalar(const uint8_t* buf, size_t step, RowWalk w, int count, uint8_t* out) {
-  for (int i = 0; i < count; ++i, w.x += w.dx, w.y += w.dy) {
-    const uint8_t* p = buf + static_cast<size_t>(w.y >> kPosBits) * step +
-                       2 * static_cast<size_t>(w.x >> kPosBits);
-    out[i] = bilinear(p, (w.x >> 8) & 255, (w.y >> 8) & 255);
+void samplePatchScalar(const uint8_t* buf, size_t step, const PatchWalk& w, cv::Mat& out) {
+  for (int j = 0; j < out.rows; ++j) {
+    uint8_t* dst = out.ptr<uint8_t>(j);
+    int32_t x = w.rowX[j], y = w.rowY[j];
+    for (int i = 0; i < out.cols; ++i, x += w.dx, y += w.dy) {
+      const uint8_t* p =
+          buf + static_cast<size_t>(y >> kPosBits) * step + 2 * static_cast<size_t>(x >> kPosBits);
+      dst[i] = bilinear(p, (x >> 8) & 255, (y >> 8) & 255);
+    }
   }
 }
 
 #if VANTAGE_HAVE_X86
 // Eight samples per step: one gather fetches their taps, a byte shuffle splits them into the
 // 16-bit pairs (top, bottom) of the left and right columns, one madd each applies the
-// vertical weights, 32-bit arithmetic the horizontal ones.
-__attribute__((target("avx2"))) void sampleRowAvx2(const uint8_t* buf, size_t step, RowWalk w,
-                                                   int count, uint8_t* out) {
-  if (count < 8) return sampleRowScalar(buf, step, w, count, out);
+// vertical weights, 32-bit arithmetic the horizontal ones. One loop over the whole patch
+// keeps several gathers in flight.
+__attribute__((target("avx2"))) void samplePatchAvx2(const uint8_t* buf, size_t step,
+                                                     const PatchWalk& w, cv::Mat& out) {
+  const int width = out.cols;
+  if (width < 8) return samplePatchScalar(buf, step, w, out);
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i laneX = _mm256_mullo_epi32(lane, _mm256_set1_epi32(w.dx));
   const __m256i laneY = _mm256_mullo_epi32(lane, _mm256_set1_epi32(w.dy));
@@ -154,30 +162,35 @@ __attribute__((target("avx2"))) void sampleRowAvx2(const uint8_t* buf, size_t st
                        -1, 5, -1, 8, -1, 9, -1, 12, -1, 13, -1);
   const __m256i rightTaps = _mm256_add_epi8(leftTaps, _mm256_set1_epi16(2));
   const int* base = reinterpret_cast<const int*>(buf);
-  // Samples i .. i + 7; the last block ends at count, overlapping the one before when count
-  // is not a multiple of 8 (the overlap is written twice with the same values).
-  for (int i = 0;; i += 8) {
-    i = std::min(i, count - 8);
-    const __m256i x = _mm256_add_epi32(_mm256_set1_epi32(w.x + i * w.dx), laneX);
-    const __m256i y = _mm256_add_epi32(_mm256_set1_epi32(w.y + i * w.dy), laneY);
-    const __m256i offset =
-        _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(y, kPosBits), rowStep),
-                         _mm256_slli_epi32(_mm256_srli_epi32(x, kPosBits), 1));
-    const __m256i taps = _mm256_i32gather_epi32(base, offset, 1);
-    const __m256i fx = _mm256_and_si256(_mm256_srli_epi32(x, 8), byteMask);
-    const __m256i fy = _mm256_and_si256(_mm256_srli_epi32(y, 8), byteMask);
-    const __m256i weights = _mm256_or_si256(_mm256_sub_epi32(w256, fy), _mm256_slli_epi32(fy, 16));
-    const __m256i left = _mm256_madd_epi16(_mm256_shuffle_epi8(taps, leftTaps), weights);
-    const __m256i right = _mm256_madd_epi16(_mm256_shuffle_epi8(taps, rightTaps), weights);
-    const __m256i v = _mm256_add_epi32(_mm256_slli_epi32(left, 8),
-                                       _mm256_mullo_epi32(_mm256_sub_epi32(right, left), fx));
-    const __m256i r = _mm256_srli_epi32(_mm256_add_epi32(v, half), 16);
-    // 8 x int32 -> 8 bytes: packs work within 128-bit lanes, so join the lanes' first dwords.
-    const __m256i bytes = _mm256_packus_epi16(_mm256_packus_epi32(r, r), _mm256_setzero_si256());
-    const __m128i joined =
-        _mm_unpacklo_epi32(_mm256_castsi256_si128(bytes), _mm256_extracti128_si256(bytes, 1));
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + i), joined);
-    if (i == count - 8) break;
+  for (int j = 0; j < out.rows; ++j) {
+    uint8_t* dst = out.ptr<uint8_t>(j);
+    // Samples i .. i + 7; the last block ends at the row's end, overlapping the one before
+    // when the width is not a multiple of 8 (the overlap is written twice, the same).
+    for (int i = 0;; i += 8) {
+      i = std::min(i, width - 8);
+      const __m256i x = _mm256_add_epi32(_mm256_set1_epi32(w.rowX[j] + i * w.dx), laneX);
+      const __m256i y = _mm256_add_epi32(_mm256_set1_epi32(w.rowY[j] + i * w.dy), laneY);
+      const __m256i offset =
+          _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(y, kPosBits), rowStep),
+                           _mm256_slli_epi32(_mm256_srli_epi32(x, kPosBits), 1));
+      const __m256i taps = _mm256_i32gather_epi32(base, offset, 1);
+      const __m256i fx = _mm256_and_si256(_mm256_srli_epi32(x, 8), byteMask);
+      const __m256i fy = _mm256_and_si256(_mm256_srli_epi32(y, 8), byteMask);
+      const __m256i weights =
+          _mm256_or_si256(_mm256_sub_epi32(w256, fy), _mm256_slli_epi32(fy, 16));
+      const __m256i left = _mm256_madd_epi16(_mm256_shuffle_epi8(taps, leftTaps), weights);
+      const __m256i right = _mm256_madd_epi16(_mm256_shuffle_epi8(taps, rightTaps), weights);
+      const __m256i v = _mm256_add_epi32(_mm256_slli_epi32(left, 8),
+                                         _mm256_mullo_epi32(_mm256_sub_epi32(right, left), fx));
+      const __m256i r = _mm256_srli_epi32(_mm256_add_epi32(v, half), 16);
+      // 8 x int32 -> 8 bytes: packs work within 128-bit lanes, so join the lanes' first
+      // dwords.
+      const __m256i bytes = _mm256_packus_epi16(_mm256_packus_epi32(r, r), _mm256_setzero_si256());
+      const __m128i joined =
+          _mm_unpacklo_epi32(_mm256_castsi256_si128(bytes), _mm256_extracti128_si256(bytes, 1));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + i), joined);
+      if (i == width - 8) break;
+    }
   }
 }
 #endif
@@ -194,8 +207,8 @@ __attribute__((target("avx2"))) void sampleRowAvx2(const uint8_t* buf, size_t st
 // strip is then the contiguous run starting at y * S + x, and its cross term one long dot
 // product (int16 madd) with the strided template: the zeros cancel whatever lies between
 // the window's rows. Strips trade (sx - 1) / tw of wasted multiplications against one
-// conversion per strip; the runtime's 11 placement columns for a 50 px template make one.
-// Several placements share each template load.
+// conversion per strip (for the runtime's 11 placement columns of a 50 px template, strips
+// of 4 measured 5% faster than one of 11). Several placements share each template load.
 //
 // Window sums: column sums of i and i^2 slid down the rows, running sums along them.
 
@@ -460,7 +473,7 @@ void correlationSums(const cv::Mat& target, const cv::Mat& tmpl, const Placement
   // The column sums hold at most th * 255^2 per int32 lane, far below the area bound.
   const bool avx2 = avx2For(tmpl);
   const int tw = tmpl.cols, th = tmpl.rows;
-  const int stripWidth = std::min(p.nx, std::max(4, tw / 4));
+  const int stripWidth = std::min(p.nx, std::max(4, tw / 12));  // about 6% wasted
   const int stride = stripWidth + tw - 1;
   prepareTemplate(tmpl, stride, avx2, s.tmpl);
   const PreparedTemplate& t = s.tmpl;
@@ -672,24 +685,26 @@ bool sampleAffinePatch(const cv::Mat& image, const Vec2& centrePx, const Eigen::
   buf.rows = static_cast<int>(std::floor(yMax)) + 2 - buf.y0;
   fillPairBuffer(image, avx2, buf);
 
-  // Buffer coordinates are at least 1 (the margin), so truncation rounds.
+  // Buffer coordinates are at least 1 (the margin), so truncation rounds. Each row starts
+  // from exact coordinates, so the step's rounding never accumulates over rows.
   auto fixed = [](double v) { return static_cast<int32_t>(v * kPosOne + 0.5) + kPosRound; };
-  const int32_t dx = static_cast<int32_t>(std::lround(axes(0, 0) * kPosOne));
-  const int32_t dy = static_cast<int32_t>(std::lround(axes(1, 0) * kPosOne));
+  buf.rowX.resize(size.height);
+  buf.rowY.resize(size.height);
   for (int j = 0; j < size.height; ++j) {
-    // Each row starts from exact coordinates, so the step's rounding never accumulates
-    // over rows.
     const Vec2 first = centrePx + axes * Vec2(-halfW, j - halfH);
-    const RowWalk w{fixed(first.x() - buf.x0), fixed(first.y() - buf.y0), dx, dy};
-    uint8_t* dst = out.ptr<uint8_t>(j);
-#if VANTAGE_HAVE_X86
-    if (avx2) {
-      sampleRowAvx2(buf.data.data(), buf.step(), w, size.width, dst);
-      continue;
-    }
-#endif
-    sampleRowScalar(buf.data.data(), buf.step(), w, size.width, dst);
+    buf.rowX[j] = fixed(first.x() - buf.x0);
+    buf.rowY[j] = fixed(first.y() - buf.y0);
   }
+  const PatchWalk w{buf.rowX.data(), buf.rowY.data(),
+                    static_cast<int32_t>(std::lround(axes(0, 0) * kPosOne)),
+                    static_cast<int32_t>(std::lround(axes(1, 0) * kPosOne))};
+#if VANTAGE_HAVE_X86
+  if (avx2) {
+    samplePatchAvx2(buf.data.data(), buf.step(), w, out);
+    return true;
+  }
+#endif
+  samplePatchScalar(buf.data.data(), buf.step(), w, out);
   return true;
 }
 

@@ -3,3 +3,7 @@ vantage_add_test(app vantage_sim vantage_sim_test.cpp)
 target_compile_definitions(test_app_vantage_sim PRIVATE
   VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>")
 add_dependencies(test_app_vantage_sim vantage-sim)
+vantage_add_test(app vantage_site vantage_site_test.cpp)
+target_compile_definitions(test_app_vantage_site PRIVATE
+  VANTAGE_SITE_EXE="$<TARGET_FILE:vantage-site>" VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>")
+add_dependencies(test_app_vantage_site vantage-site vantage-sim)

@@ -14,6 +14,7 @@ vantage_add_test(core landmark landmark_test.cpp)
 vantage_add_test(core drift_corrector drift_corrector_test.cpp)
 vantage_add_test(core drift_compensator drift_compensator_test.cpp)
 vantage_add_test(core site_document site_document_test.cpp)
+vantage_add_test(core registration_error registration_error_test.cpp)
 vantage_add_test(core template_matcher template_matcher_test.cpp)
 
 # The core never sees a window: no GLFW, ImGui or OpenGL header anywhere under core/.

@@ -65,26 +65,39 @@ cv::Mat periodicTexture(int height, unsigned seed) {
   return img;
 }
 
+// Camera-frame rays of every pixel of a camera, row-major, from the camera model.
+std::vector<Vec3> pixelRays(const CameraIntrinsics& intrinsics) {
+  const PinholeCamera pinhole(intrinsics);
+  std::vector<Vec3> rays;
+  for (int y = 0; y < intrinsics.height; ++y)
+    for (int x = 0; x < intrinsics.width; ++x) rays.push_back(pinhole.backProject(Vec2(x, y)));
+  return rays;
+}
+
 // Largest distance between the map render() samples and the exact map computed here from
-// the camera model and pixelFromDirection, u compared modulo the panorama's width.
-double worstMapErrorPx(const PanoramaCamera& camera, const Mat3& R_VW) {
+// the camera model (`rays`, from pixelRays) and pixelFromDirection, u compared modulo the
+// panorama's width.
+double worstMapErrorPx(const PanoramaCamera& camera, const std::vector<Vec3>& rays,
+                       const Mat3& R_VW) {
   const cv::Mat& level = camera.panorama().level(camera.pyramidLevel());
   const cv::Mat map = camera.sampleMap(R_VW);
   EXPECT_EQ(map.type(), CV_32FC2);
   EXPECT_EQ(map.size(), cv::Size(camera.intrinsics().width, camera.intrinsics().height));
-  const PinholeCamera pinhole(camera.intrinsics());
-  double worst = 0;
+  const Mat3 R_WV = R_VW.transpose();
+  double worst = 0, uMin = 0, uMax = 0;
   for (int y = 0; y < map.rows; ++y)
     for (int x = 0; x < map.cols; ++x) {
-      const Vec3 dirWorld = R_VW.transpose() * pinhole.backProject(Vec2(x, y));
-      const Vec2 exact = Panorama::pixelFromDirection(dirWorld, level.cols, level.rows);
+      const Vec3& ray = rays[static_cast<size_t>(y) * map.cols + x];
+      const Vec2 exact = Panorama::pixelFromDirection(R_WV * ray, level.cols, level.rows);
       const cv::Vec2f got = map.at<cv::Vec2f>(y, x);
-      EXPECT_GE(got[0], -0.5f - 1e-3f);
-      EXPECT_LE(got[0], level.cols - 0.5f + 1e-3f);
+      uMin = std::min(uMin, static_cast<double>(got[0]));
+      uMax = std::max(uMax, static_cast<double>(got[0]));
       double du = got[0] - exact.x();
       du -= level.cols * std::round(du / level.cols);
       worst = std::max({worst, std::abs(du), std::abs(got[1] - exact.y())});
     }
+  EXPECT_GE(uMin, -0.5 - 1e-3);  // to float rounding
+  EXPECT_LE(uMax, level.cols - 0.5 + 1e-3);
   return worst;
 }
 
@@ -427,8 +440,9 @@ TEST(PanoramaCamera, MapIsWithinTwoHundredthsOfAPixelOfTheExactMap) {
     const PanoramaCamera camera(
         share(Panorama::fromImage(cv::Mat::zeros(c.panoramaWidth / 2, c.panoramaWidth, CV_8UC1))),
         c.intrinsics);
+    const std::vector<Vec3> rays = pixelRays(c.intrinsics);
     double worst = 0;
-    for (const Mat3& R : orientations) worst = std::max(worst, worstMapErrorPx(camera, R));
+    for (const Mat3& R : orientations) worst = std::max(worst, worstMapErrorPx(camera, rays, R));
     EXPECT_LE(worst, 0.02) << c.panoramaWidth << " px panorama, " << c.intrinsics.width
                            << " px camera";
     RecordProperty("worst_map_error_px_case" + std::to_string(n), std::to_string(worst));

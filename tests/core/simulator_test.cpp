@@ -53,13 +53,13 @@ SensorModelOptions perfectSensorWithDrift(double driftDegPerHour, double latency
 }
 
 TEST(Simulator, ShortRunHasFramesSensorSamplesAndTruth) {
-  SimulatorOptions o = shortRun(4.0);
+  SimulatorOptions o = shortRun(2.0);
   Simulator sim(o);
-  EXPECT_EQ(sim.frameCount(), 120);
+  EXPECT_EQ(sim.frameCount(), 60);
   EXPECT_DOUBLE_EQ(sim.fps(), 30.0);
   EXPECT_EQ(sim.camera().width, 640);
   const std::vector<SourceStep> steps = runAll(sim);
-  ASSERT_EQ(steps.size(), 120u);
+  ASSERT_EQ(steps.size(), 60u);
   int64_t previousFrameT = -1, previousSampleT = -1;
   size_t samples = 0;
   for (size_t i = 0; i < steps.size(); ++i) {
@@ -92,7 +92,7 @@ TEST(Simulator, ShortRunHasFramesSensorSamplesAndTruth) {
 }
 
 TEST(Simulator, FramesShowTheSceneAtTheTrueOrientation) {
-  SimulatorOptions o = shortRun(3.0);
+  SimulatorOptions o = shortRun(2.0);
   o.imageNoiseSigma = 0;
   Simulator sim(o);
   const PanoramaCamera renderer(city(), o.camera);
@@ -158,6 +158,7 @@ TEST(Simulator, DefaultSensorStaysNearTheTruthAfterCalibration) {
 
 TEST(Simulator, SameSeedSameRunOtherSeedOtherRun) {
   SimulatorOptions o = shortRun(1.0);
+  o.camera = smallCamera();
   o.occluders = true;
   o.occluderIntervalS = 0.5;
   o.exposureDriftPercent = 10;
@@ -211,12 +212,12 @@ TEST(Simulator, ImageNoiseHasItsSigmaAndChangesEveryFrame) {
 }
 
 TEST(Simulator, OccludersDarkenPartOfSomeFramesAndChangeNothingElse) {
-  SimulatorOptions o = shortRun(30.0);
+  SimulatorOptions o = shortRun(20.0);
   o.camera = smallCamera();
   o.imageNoiseSigma = 0;
   Simulator plain(o);
   o.occluders = true;
-  o.occluderIntervalS = 3.0;
+  o.occluderIntervalS = 2.0;
   Simulator occluded(o);
   SourceStep a, b;
   int framesWithOccluder = 0;
@@ -233,7 +234,7 @@ TEST(Simulator, OccludersDarkenPartOfSomeFramesAndChangeNothingElse) {
     framesWithOccluder += share > 0.01;
   }
   EXPECT_GT(framesWithOccluder, 10);
-  EXPECT_LT(framesWithOccluder, 900);
+  EXPECT_LT(framesWithOccluder, 600);
 }
 
 TEST(Simulator, ExposureDriftScalesTheImageWithinItsBound) {
@@ -259,7 +260,9 @@ TEST(Simulator, ExposureDriftScalesTheImageWithinItsBound) {
 }
 
 TEST(Simulator, DoesNotOverwriteAFrameTheCallerKeeps) {
-  Simulator sim(shortRun(1.0));
+  SimulatorOptions o = shortRun(1.0);
+  o.camera = smallCamera();
+  Simulator sim(o);
   SourceStep step;
   ASSERT_TRUE(sim.next(step));
   const cv::Mat kept = step.image;  // shares the buffer
@@ -271,6 +274,7 @@ TEST(Simulator, DoesNotOverwriteAFrameTheCallerKeeps) {
 
 TEST(Simulator, MetaCarriesTheTruth) {
   SimulatorOptions o = shortRun(1.0);
+  o.camera = smallCamera();
   o.panorama.reset();
   o.panoramaPath = kCity;
   o.sensor = sensorProfile("mems");

@@ -445,8 +445,7 @@ TEST(SiteFile, MalformedDocuments) {
       {"not an integer", [](json& d) { d["camera"]["width"] = 640.5; }, "/camera/width",
        "expected an integer, got 640.5"},
       {"huge integer", [](json& d) { d["landmarks"][0]["capture"]["t_ns"] = 1e30; },
-       "/landmarks/0/capture/t_ns",
-       "must be between -9223372036854775808 and 9223372036854775807, got 1e+30"},
+       "/landmarks/0/capture/t_ns", "must fit a signed 64-bit integer, got 1e+30"},
       {"template size", [](json& d) { d["landmarks"][0]["template"]["width"] = 49; },
        "/landmarks/0/template", "expected 50x50, got 49x50"},
       {"PNG size",
@@ -756,15 +755,27 @@ TEST(SiteFile, ModelPathsThroughSymbolicLinks) {
   writeAll(outside / "secret.gltf", "y");
   ASSERT_EQ(::symlink(outside.path().c_str(), (site / "escape").c_str()), 0);
   ASSERT_EQ(::symlink("models", (site / "alias").c_str()), 0);
+  ASSERT_EQ(::symlink((outside / "later.gltf").c_str(), (site / "dangling.gltf").c_str()), 0);
+  ASSERT_EQ(::symlink("loop", (site / "loop").c_str()), 0);
   json doc = validDoc();
   doc["models"] = {{{"path", "alias/inside.gltf"}, {"sha256", sha256Hex("x")}},
                    {{"path", "escape/secret.gltf"}, {"sha256", sha256Hex("y")}},
-                   {{"path", "escape/not-there-yet.gltf"}, {"sha256", sha256Hex("z")}}};
+                   {{"path", "escape/not-there-yet.gltf"}, {"sha256", sha256Hex("z")}},
+                   {{"path", "dangling.gltf"}, {"sha256", sha256Hex("z")}},
+                   {{"path", "loop/x.gltf"}, {"sha256", sha256Hex("z")}},
+                   {{"path", "models/new/not-there-yet.gltf"}, {"sha256", sha256Hex("z")}}};
   const auto problems = problemsOfDoc(doc, site.path());
-  EXPECT_THAT(problems, ElementsAre(ProblemLike("/models/1/path",
-                                                HasSubstr("must stay inside the site's folder, but "
+  EXPECT_THAT(
+      problems,
+      ElementsAre(ProblemLike("/models/1/path", HasSubstr("must stay inside the site's folder, but "
                                                           "\"escape/secret.gltf\" resolves to")),
-                                    ProblemLike("/models/2/path", HasSubstr("resolves to"))));
+                  ProblemLike("/models/2/path", HasSubstr("resolves to")),
+                  Problem("/models/3/path",
+                          "must stay inside the site's folder, but \"dangling.gltf\" "
+                          "goes through a dangling symbolic link"),
+                  Problem("/models/4/path",
+                          "must stay inside the site's folder, but \"loop/x.gltf\" goes "
+                          "through a dangling symbolic link")));
   // Without a folder, only the path's own form is checked.
   EXPECT_THAT(problemsOfDoc(doc, ""), SizeIs(0));
 }

@@ -1,0 +1,166 @@
+// vantage-site run as an operator runs it, on a recording made by vantage-sim.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/drift_corrector.h"
+#include "core/recording.h"
+#include "core/sensor_track.h"
+#include "core/site_file.h"
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int exitCode;
+  std::string output;
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(VANTAGE_SITE_EXE) + " " + args + " 2>&1";
+  CliRun r{0, ""};
+  FILE* pipe = popen(cmd.c_str(), "r");
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) r.output.append(buf, n);
+  const int status = pclose(pipe);
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// One short simulated session shared by the tests: 3 s calibration hold, then looking around.
+class VantageSiteTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("vantage_site_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    const std::string cmd = std::string(VANTAGE_SIM_EXE) + " --panorama " + VANTAGE_DATA_DIR +
+                            "/city.exr --out " + (dir_ / "rec").string() +
+                            " --seconds 24 --seed 5 --initial-azimuth-deg 30 --tilt-error-deg 0 > /dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  static std::string rec() { return (dir_ / "rec").string(); }
+  static fs::path dir_;
+};
+
+fs::path VantageSiteTest::dir_;
+
+TEST_F(VantageSiteTest, CalibrateAndAutoLandmarksGiveASiteTheRuntimeTracks) {
+  const std::string site = (dir_ / "rooftop.site.json").string();
+  CliRun r = run("new --out " + site + " --camera-from " + rec() + " --name Rooftop");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+
+  const Recording recording = Recording::open(rec());
+  ASSERT_TRUE(recording.meta().simulation);
+  // The operator tunes theta_SV by eye; here it is taken from the simulated mounting.
+  const double thetaSV = toEuler(recording.meta().simulation->R_VS.transpose()).azimuthDeg;
+  r = run("calibrate " + site + " --recording " + rec() +
+          " --at-frame 45 --initial-azimuth-deg 30 --theta-sv-deg " + std::to_string(thetaSV));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  r = run("auto-landmarks " + site + " --recording " + rec() + " --count 10 --from-frame 90");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  r = run("validate " + site);
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  r = run("info " + site);
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("Rooftop"), std::string::npos);
+
+  const Site s = loadSite(site);
+  EXPECT_TRUE(s.calibrationInfo.calibrated);
+  ASSERT_GE(s.landmarks.size(), 6u) << r.output;
+  // The calibration made from the hold matches the simulator's true mounting (this run's
+  // sensor has no pitch/roll error, which a calibration would otherwise absorb).
+  const Mat3 trueR_VS = recording.meta().simulation->R_VS;
+  EXPECT_LT(rotationAngleDeg(s.calibration.R_VS(), trueR_VS), 0.05);
+
+  // The runtime matches those landmarks on the rest of the recording.
+  DriftCorrector corrector(s.camera, s.landmarks, s.matcher.tracker);
+  FrameReader reader(recording);
+  int visible = 0, reliable = 0, updates = 0;
+  double worstDeg = 0;
+  for (int64_t f = 120; f < recording.frameCount(); f += 3) {
+    const int64_t t = recording.frameTimesNs()[static_cast<size_t>(f)];
+    const Mat3 sensor = s.calibration.viewFromSensor(toMatrix(*sensorAt(recording.sensor(), t)));
+    const FrameResult fr = corrector.processFrame(t, reader.read(f), sensor);
+    visible += fr.visible;
+    reliable += fr.reliable;
+    updates += fr.updated;
+    const auto truth = interpolateTruth(recording.truth(), t);
+    ASSERT_TRUE(truth);
+    worstDeg = std::max(
+        worstDeg, rotationAngleDeg(corrector.correction().apply(sensor), toMatrix(truth->R_VW)));
+  }
+  EXPECT_GT(visible, 0);
+  EXPECT_GT(reliable, 0.7 * visible) << reliable << " of " << visible;
+  EXPECT_GT(updates, 0);
+  // What correction cannot remove: the sensor's 2 ms latency during fast turns (about
+  // 0.1 deg at 50 deg/s) and the drift between updates.
+  EXPECT_LT(worstDeg, 0.25);
+}
+
+TEST_F(VantageSiteTest, BadInputGivesClearErrors) {
+  const std::string site = (dir_ / "errors.site.json").string();
+  ASSERT_EQ(run("new --out " + site).exitCode, 0);
+  CliRun r = run("new --out " + site);
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("exists"), std::string::npos) << r.output;
+
+  r = run("add-landmark " + site + " --recording " + rec() + " --frame 10 --pixel 100,100");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("not calibrated"), std::string::npos) << r.output;
+
+  r = run("calibrate " + site + " --recording " + rec() +
+          " --at-frame 99999 --initial-azimuth-deg 30");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("outside the recording"), std::string::npos) << r.output;
+
+  ASSERT_EQ(
+      run("calibrate " + site + " --recording " + rec() + " --at-frame 45 --initial-azimuth-deg 30")
+          .exitCode,
+      0);
+  r = run("add-landmark " + site + " --recording " + rec() + " --frame 45 --pixel '12;40'");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("--pixel"), std::string::npos) << r.output;
+  r = run("add-landmark " + site + " --recording " + rec() + " --frame 45 --pixel 5,5");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("does not fit"), std::string::npos) << r.output;
+
+  // A different camera: 320x240.
+  const std::string other = (dir_ / "other.site.json").string();
+  ASSERT_EQ(run("new --out " + other + " --width 320 --height 240").exitCode, 0);
+  r = run("calibrate " + other + " --recording " + rec() +
+          " --at-frame 45 --initial-azimuth-deg 30");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("camera"), std::string::npos) << r.output;
+
+  // A damaged site file: validate names the place.
+  std::string text;
+  {
+    std::ifstream in(site);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const size_t pos = text.find("\"fx\"");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, 4, "\"fq\"");
+  {
+    std::ofstream out(site);
+    out << text;
+  }
+  r = run("validate " + site);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("/camera"), std::string::npos) << r.output;
+  r = run("info " + site);
+  EXPECT_NE(r.exitCode, 0);
+}
+
+}  // namespace
+}  // namespace vantage
