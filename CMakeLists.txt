@@ -24,7 +24,8 @@ if(VANTAGE_WERROR)
   target_compile_options(vantage_warnings INTERFACE -Werror)
 endif()
 if(VANTAGE_SANITIZE)
-  target_compile_options(vantage_warnings INTERFACE -fsanitize=address,undefined
+  # -O1 keeps the image-heavy tests fast enough under the sanitizers.
+  target_compile_options(vantage_warnings INTERFACE -O1 -fsanitize=address,undefined
                          -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(vantage_warnings INTERFACE -fsanitize=address,undefined)
 endif()

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 namespace vantage {
@@ -44,32 +43,6 @@ double azimuthCorrectionDeg(const Vec3& stored, const Vec3& observed) {
 
 double elevationDeg(const Vec3& d) {
   return radToDeg(std::asin(std::clamp(d.normalized().y(), -1.0, 1.0)));
-}
-
-// Coarse-to-fine search of a template over a wide target: a quarter-resolution exhaustive
-// search, then the full-resolution matcher in a small window around the coarse peak.
-MatchResult matchWide(const cv::Mat& target, const cv::Mat& templ, const MatchOptions& options) {
-  cv::Mat t1, t2, p1, p2;
-  cv::pyrDown(target, t1);
-  cv::pyrDown(t1, t2);
-  cv::pyrDown(templ, p1);
-  cv::pyrDown(p1, p2);
-  MatchResult coarse = matchTemplate(t2, p2, options);
-  const Vec2 coarseOffset = 4.0 * coarse.offsetPx;
-  constexpr int kRefine = 4;
-  const int n = templ.cols;
-  const cv::Point centre((target.cols - 1) / 2, (target.rows - 1) / 2);
-  const int x0 = centre.x - (n - 1) / 2 + static_cast<int>(std::lround(coarseOffset.x())) - kRefine;
-  const int y0 =
-      centre.y - (templ.rows - 1) / 2 + static_cast<int>(std::lround(coarseOffset.y())) - kRefine;
-  const cv::Rect roi(x0, y0, n + 2 * kRefine, templ.rows + 2 * kRefine);
-  MatchResult fine;
-  if ((roi & cv::Rect(0, 0, target.cols, target.rows)) != roi) return fine;
-  fine = matchTemplate(target(roi).clone(), templ, options);
-  // Offset of the refined window's centre from the wide target's centre, plus the fine offset.
-  const Vec2 roiCentre(roi.x + (roi.width - 1) / 2.0, roi.y + (roi.height - 1) / 2.0);
-  fine.offsetPx += roiCentre - Vec2((target.cols - 1) / 2.0, (target.rows - 1) / 2.0);
-  return fine;
 }
 
 }  // namespace
@@ -121,7 +94,7 @@ bool DriftCorrector::observe(const Tracked& t, const cv::Mat& image, const Mat3&
   if (!camera_.isInside(g.centrePx)) return false;
   if (!sampleAffinePatch(image, g.centrePx, g.axes, obs.targetSize, target_)) return false;
   obs.visible = true;
-  obs.match = wide ? matchWide(target_, templ, options_.match)
+  obs.match = wide ? matchTemplateWide(target_, templ, options_.match)
                    : matchTemplate(target_, templ, options_.match);
   obs.reliable = obs.match.reliable;
   if (!obs.reliable) return true;

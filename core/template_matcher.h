@@ -13,9 +13,10 @@ namespace vantage {
 
 enum class MatchScore { kSsd, kZncc };
 
-// Samples a rotated patch of out.size() (CV_8UC1, preallocated by the caller or allocated
-// here when empty) from an 8-bit grey image with sub-pixel bilinear interpolation. Returns
-// false (and leaves out unspecified) when any sample would fall outside the image.
+// Samples a rotated patch of `size` into out (CV_8UC1; reallocated only when its size or
+// type differ) from an 8-bit grey image with sub-pixel bilinear interpolation (weights in
+// 1/256 px). Returns false (and leaves out unspecified) when any sample would fall outside
+// the image's pixel centres, [0, cols - 1] x [0, rows - 1].
 bool sampleRotatedPatch(const cv::Mat& image, const Vec2& centrePx, double rollDeg, cv::Size size,
                         cv::Mat& out);
 

@@ -12,7 +12,7 @@ do_build=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --build-dir) build_dir=$(realpath -m "$2"); shift 2 ;;
-    --sanitize) cmake_args+=(-DVANTAGE_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug); shift ;;
+    --sanitize) cmake_args+=(-DVANTAGE_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DVANTAGE_BUILD_BENCH=OFF); shift ;;
     --no-gui) cmake_args+=(-DVANTAGE_BUILD_GUI=OFF); shift ;;
     --no-build) do_build=0; shift ;;
     -h|--help) sed -n '2,6p' "$0"; exit 0 ;;

@@ -22,13 +22,27 @@ namespace fs = std::filesystem;
 
 const std::string kCityPath = std::string(VANTAGE_DATA_DIR) + "/city.exr";
 
-// A folder of this process's own for files the tests write.
-fs::path scratchDir() {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("vantage_panorama_test_" + std::to_string(static_cast<long>(getpid())));
-  fs::create_directories(dir);
-  return dir;
-}
+// A folder of this test's own for the files it writes, removed afterwards.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& name)
+      : path_(
+            fs::temp_directory_path() /
+            ("vantage_panorama_test_" + std::to_string(static_cast<long>(getpid())) + "_" + name)) {
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  std::string path() const { return path_.string(); }
+
+ private:
+  fs::path path_;
+};
 
 // The message of the PanoramaError that f throws (fails the test if it throws nothing).
 template <typename F>
@@ -225,9 +239,9 @@ TEST(Panorama, ToneMapsHdrByThe99thPercentile) {
 }
 
 TEST(Panorama, LoadsPngAndJpeg) {
-  const fs::path dir = scratchDir();
+  const ScratchDir dir("formats");
   cv::Mat img8 = periodicTexture(32, 3);
-  const std::string png8 = (dir / "grey8.png").string();
+  const std::string png8 = dir.file("grey8.png");
   ASSERT_TRUE(cv::imwrite(png8, img8));
   const Panorama p8 = Panorama::load(png8);
   EXPECT_EQ(cv::norm(p8.grey(), img8, cv::NORM_INF), 0);
@@ -237,11 +251,11 @@ TEST(Panorama, LoadsPngAndJpeg) {
   img8.convertTo(img16, CV_16U, 257);
   cv::Mat bgr16;
   cv::cvtColor(img16, bgr16, cv::COLOR_GRAY2BGR);
-  const std::string png16 = (dir / "colour16.png").string();
+  const std::string png16 = dir.file("colour16.png");
   ASSERT_TRUE(cv::imwrite(png16, bgr16));
   EXPECT_LE(cv::norm(Panorama::load(png16).grey(), img8, cv::NORM_INF), 1);
 
-  const std::string jpg = (dir / "flat.jpg").string();
+  const std::string jpg = dir.file("flat.jpg");
   ASSERT_TRUE(cv::imwrite(jpg, cv::Mat(64, 128, CV_8UC3, cv::Scalar::all(90))));
   const Panorama pj = Panorama::load(jpg);
   EXPECT_EQ(pj.width(), 128);
@@ -249,20 +263,20 @@ TEST(Panorama, LoadsPngAndJpeg) {
 }
 
 TEST(Panorama, ErrorsNameTheFile) {
-  const fs::path dir = scratchDir();
-  const std::string missing = (dir / "no_such_panorama.exr").string();
+  const ScratchDir dir("errors");
+  const std::string missing = dir.file("no_such_panorama.exr");
   std::string msg = panoramaErrorOf([&] { Panorama::load(missing); });
   EXPECT_NE(msg.find(missing), std::string::npos) << msg;
   EXPECT_NE(msg.find("no such file"), std::string::npos) << msg;
 
-  const std::string square = (dir / "not_two_to_one.png").string();
+  const std::string square = dir.file("not_two_to_one.png");
   ASSERT_TRUE(cv::imwrite(square, cv::Mat(200, 300, CV_8UC1, cv::Scalar(1))));
   msg = panoramaErrorOf([&] { Panorama::load(square); });
   EXPECT_NE(msg.find(square), std::string::npos) << msg;
   EXPECT_NE(msg.find("2:1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("300x200"), std::string::npos) << msg;
 
-  const std::string garbage = (dir / "garbage.png").string();
+  const std::string garbage = dir.file("garbage.png");
   {
     std::ofstream out(garbage, std::ios::binary);
     out << "\x89PNG\r\n\x1a\n this is not really a PNG file, only its first eight bytes";
@@ -270,7 +284,7 @@ TEST(Panorama, ErrorsNameTheFile) {
   msg = panoramaErrorOf([&] { Panorama::load(garbage); });
   EXPECT_NE(msg.find(garbage), std::string::npos) << msg;
 
-  const std::string garbageExr = (dir / "garbage.exr").string();
+  const std::string garbageExr = dir.file("garbage.exr");
   {
     std::ofstream out(garbageExr, std::ios::binary);
     for (int i = 0; i < 1000; ++i) out << static_cast<char>((i * 7919) % 251);
@@ -278,7 +292,7 @@ TEST(Panorama, ErrorsNameTheFile) {
   msg = panoramaErrorOf([&] { Panorama::load(garbageExr); });
   EXPECT_NE(msg.find(garbageExr), std::string::npos) << msg;
 
-  const std::string truncated = (dir / "truncated.exr").string();
+  const std::string truncated = dir.file("truncated.exr");
   {
     std::ifstream in(kCityPath, std::ios::binary);
     std::string head(20000, '\0');
@@ -288,12 +302,12 @@ TEST(Panorama, ErrorsNameTheFile) {
   msg = panoramaErrorOf([&] { Panorama::load(truncated); });
   EXPECT_NE(msg.find(truncated), std::string::npos) << msg;
 
-  const std::string empty = (dir / "empty.jpg").string();
+  const std::string empty = dir.file("empty.jpg");
   std::ofstream(empty, std::ios::binary).close();
   msg = panoramaErrorOf([&] { Panorama::load(empty); });
   EXPECT_NE(msg.find(empty), std::string::npos) << msg;
 
-  msg = panoramaErrorOf([&] { Panorama::load(dir.string()); });
+  msg = panoramaErrorOf([&] { Panorama::load(dir.path()); });
   EXPECT_NE(msg.find("directory"), std::string::npos) << msg;
 
   msg = panoramaErrorOf([] { Panorama::fromImage(cv::Mat(), "blank"); });
@@ -380,7 +394,7 @@ TEST(PanoramaCamera, DotRendersWhereTheCameraProjectsIt) {
   const EulerZXY dotAngles{0, radToDeg(std::asin(dotWorld.y())),
                            radToDeg(std::atan2(-dotWorld.x(), -dotWorld.z()))};
   test::Random rnd(21);
-  for (int n = 0; n < 20; ++n) {
+  for (int n = 0; n < 12; ++n) {
     const EulerZXY e{rnd.uniform(-180, 180), dotAngles.pitchDeg + rnd.uniform(-10, 10),
                      dotAngles.azimuthDeg + rnd.uniform(-10, 10)};
     const Mat3 R_VW = fromEuler(e);
@@ -415,7 +429,7 @@ TEST(PanoramaCamera, DotRendersWhereTheCameraProjectsIt) {
 }
 
 TEST(PanoramaCamera, MapIsWithinTwoHundredthsOfAPixelOfTheExactMap) {
-  CameraIntrinsics distorted = CameraIntrinsics::paperCamera();
+  CameraIntrinsics distorted = CameraIntrinsics::fromFov(320, 240, 51.0, 39.0);
   distorted.distortion = {-0.28, 0.09, 0.0012, -0.0008, -0.012};
   struct Case {
     int panoramaWidth;
@@ -423,18 +437,19 @@ TEST(PanoramaCamera, MapIsWithinTwoHundredthsOfAPixelOfTheExactMap) {
   };
   const std::vector<Case> cases = {
       {1024, CameraIntrinsics::paperCamera()},                // city.exr and the paper's camera
-      {1024, distorted},                                      // a real lens
+      {2048, distorted},                                      // a real lens
       {2048, CameraIntrinsics::fromFov(320, 240, 88.0)},      // 1.95 px per pixel at level 0
       {4096, CameraIntrinsics::fromFov(64, 48, 51.0, 39.0)},  // a thumbnail, from level 3
       {512, CameraIntrinsics::fromFov(200, 150, 120.0)},      // wide, strong perspective
+      {1024, CameraIntrinsics::fromFov(101, 77, 60.0)},       // partial cells at the edges
   };
   std::vector<Mat3> orientations = {Mat3::Identity(),       fromEuler(0, 0, 180),
                                     fromEuler(0, 90, 0),    fromEuler(0, -90, 0),
                                     fromEuler(30, 89, 180), fromEuler(-10, -88, 179.9),
                                     fromEuler(0, 70, 180),  fromEuler(90, 0, 180)};
   test::Random rnd(31);
-  for (int n = 0; n < 12; ++n) orientations.push_back(rnd.rotation());
-  for (int n = 0; n < 6; ++n) orientations.push_back(fromEuler(rnd.euler(30)));
+  for (int n = 0; n < 8; ++n) orientations.push_back(rnd.rotation());
+  for (int n = 0; n < 4; ++n) orientations.push_back(fromEuler(rnd.euler(30)));
   for (size_t n = 0; n < cases.size(); ++n) {
     const Case& c = cases[n];
     const PanoramaCamera camera(

@@ -26,8 +26,10 @@ SimulatorOptions shortRun(double durationS) {
   return o;
 }
 
-// A small camera for the tests that look at the sensor or at image statistics only.
+// A small camera for the tests that look at image statistics only, and a tiny one for those
+// that look at the sensor only (rendering dominates the time under the sanitizers).
 CameraIntrinsics smallCamera() { return CameraIntrinsics::fromFov(160, 120, 51.0); }
+CameraIntrinsics tinyCamera() { return CameraIntrinsics::fromFov(32, 24, 51.0); }
 
 // Runs a simulator to its end, keeping every step.
 std::vector<SourceStep> runAll(Simulator& sim) {
@@ -108,7 +110,7 @@ TEST(Simulator, TheForwardModelIsConsistentWithTheTruth) {
   // Calibrating from the first sample (taken during the hold at Ry(initial)) with the true
   // thetaSV, eq. (5) reproduces the truth at later samples apart from the drift.
   SimulatorOptions o = shortRun(20.0);
-  o.camera = smallCamera();
+  o.camera = tinyCamera();
   o.head.initialAzimuthDeg = 65.0;
   o.sensor = perfectSensorWithDrift(360.0, 2.0);  // 0.1 deg/s
   o.imageNoiseSigma = 0;
@@ -138,7 +140,7 @@ TEST(Simulator, TheForwardModelIsConsistentWithTheTruth) {
 
 TEST(Simulator, DefaultSensorStaysNearTheTruthAfterCalibration) {
   SimulatorOptions o = shortRun(30.0);
-  o.camera = smallCamera();
+  o.camera = tinyCamera();
   Simulator sim(o);
   SourceStep step;
   std::optional<SensorCalibration> c;
@@ -213,7 +215,7 @@ TEST(Simulator, ImageNoiseHasItsSigmaAndChangesEveryFrame) {
 
 TEST(Simulator, OccludersDarkenPartOfSomeFramesAndChangeNothingElse) {
   SimulatorOptions o = shortRun(20.0);
-  o.camera = smallCamera();
+  o.camera = CameraIntrinsics::fromFov(80, 60, 51.0);
   o.imageNoiseSigma = 0;
   Simulator plain(o);
   o.occluders = true;

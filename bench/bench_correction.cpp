@@ -1,0 +1,71 @@
+// The real per-frame correction step, DriftCorrector::processFrame, with 10 landmarks in
+// view: patch geometry, target sampling (roll and perspective removed), SSD matching and
+// the paper-mode update, on a view rendered from a synthetic textured panorama.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/drift_corrector.h"
+#include "core/panorama.h"
+
+namespace vantage {
+namespace {
+
+struct Scene {
+  std::unique_ptr<PanoramaCamera> view;
+  std::vector<Landmark> landmarks;
+  cv::Mat frame;
+  Mat3 truth, sensor;
+};
+
+const Scene& scene() {
+  static const Scene s = [] {
+    Scene sc;
+    cv::Mat noise(1024, 2048, CV_8UC1);
+    cv::RNG rng(7);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    cv::GaussianBlur(noise, noise, cv::Size(0, 0), 2.0);
+    cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
+    auto pano = std::make_shared<Panorama>(Panorama::fromImage(noise, "noise"));
+    sc.view = std::make_unique<PanoramaCamera>(pano, CameraIntrinsics::paperCamera());
+    const PinholeCamera camera(sc.view->intrinsics());
+    sc.truth = fromEuler(7.3, 4.0, 30.0);
+    sc.frame = sc.view->render(sc.truth);
+    for (int i = 0; i < 10; ++i) {
+      const Vec2 px(110 + 105 * (i % 5), 150 + 180 * (i / 5));
+      auto lm = captureLandmark(sc.frame, camera, sc.truth, landmarkDirection(camera, px, sc.truth),
+                                CaptureOptions{});
+      if (!lm) continue;
+      lm->id = i;
+      sc.landmarks.push_back(*lm);
+    }
+    const EulerZXY e = toEuler(sc.truth);
+    sc.sensor = fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg + 0.2);
+    return sc;
+  }();
+  return s;
+}
+
+void BM_Correct10_DriftCorrector(benchmark::State& state) {
+  const Scene& s = scene();
+  if (s.landmarks.size() != 10) {
+    state.SkipWithError("could not capture 10 landmarks");
+    return;
+  }
+  DriftCorrector corrector(s.view->intrinsics(), s.landmarks, TrackerOptions{});
+  for (int i = 0; i < 200; ++i) corrector.processFrame(i, s.frame, s.sensor);  // warm up
+  int64_t t = 0;
+  for (auto _ : state) {
+    corrector.setCorrection({});  // every iteration does the same work: 0.2 deg to correct
+    FrameResult r = corrector.processFrame(t++, s.frame, s.sensor);
+    benchmark::DoNotOptimize(r);
+    if (r.used != 10) state.SkipWithError("not all 10 landmarks were used");
+  }
+}
+BENCHMARK(BM_Correct10_DriftCorrector)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(10)
+    ->ReportAggregatesOnly(true);
+
+}  // namespace
+}  // namespace vantage
