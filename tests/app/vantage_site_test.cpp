@@ -39,9 +39,10 @@ class VantageSiteTest : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("vantage_site_test_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    const std::string cmd = std::string(VANTAGE_SIM_EXE) + " --panorama " + VANTAGE_DATA_DIR +
-                            "/city.exr --out " + (dir_ / "rec").string() +
-                            " --seconds 24 --seed 5 --initial-azimuth-deg 30 --tilt-error-deg 0 > /dev/null 2>&1";
+    const std::string cmd =
+        std::string(VANTAGE_SIM_EXE) + " --panorama " + VANTAGE_DATA_DIR + "/city.exr --out " +
+        (dir_ / "rec").string() +
+        " --seconds 24 --seed 5 --initial-azimuth-deg 30 --tilt-error-deg 0 > /dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
