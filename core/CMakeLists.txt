@@ -29,11 +29,6 @@ add_library(vantage_core STATIC
   rotation.h
   sensor_calibration.cpp
   sensor_calibration.h
-  site.h
-  site_document.cpp
-  site_document.h
-  site_file.cpp
-  site_file.h
   sensor_model.cpp
   sensor_model.h
   sensor_track.cpp
@@ -43,7 +38,14 @@ add_library(vantage_core STATIC
   sim_random.h
   simulator.cpp
   simulator.h
+  site.h
+  site_document.cpp
+  site_document.h
+  site_file.cpp
+  site_file.h
+  source.h
   template_matcher.cpp
+  template_matcher.h
 )
 target_include_directories(vantage_core PUBLIC ${PROJECT_SOURCE_DIR})
 set_property(SOURCE site_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS VANTAGE_VERSION="${PROJECT_VERSION}")

@@ -2,6 +2,7 @@
 // and stored in a site file (core/site_file.h, docs/site-format.md).
 #pragma once
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
