@@ -19,6 +19,7 @@ add_library(vantage_core STATIC
   landmark.h
   landmark_selector.cpp
   landmark_selector.h
+  message_text.h
   panorama.cpp
   panorama.h
   recording.cpp

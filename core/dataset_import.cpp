@@ -10,6 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string_view>
 
+#include "core/message_text.h"
+
 namespace vantage {
 
 namespace fs = std::filesystem;
@@ -27,20 +29,6 @@ namespace {
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
   throw RecordingError(where + ": " + what);
-}
-
-std::string inQuotes(std::string_view s) {
-  constexpr size_t kMax = 60;
-  std::string out = "'";
-  out.append(s.substr(0, kMax));
-  if (s.size() > kMax) out += "...";
-  return out + "'";
-}
-
-std::string numberText(double v) {
-  char buf[40];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
 }
 
 std::string_view trim(std::string_view s) {

@@ -14,6 +14,8 @@
 #include <string_view>
 #include <system_error>
 
+#include "core/message_text.h"
+
 namespace vantage {
 
 namespace fs = std::filesystem;
@@ -38,20 +40,6 @@ constexpr double kMountingAgreementDeg = 1e-5;
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
   throw RecordingError(where + ": " + what);
-}
-
-std::string inQuotes(std::string_view s) {
-  constexpr size_t kMax = 60;
-  std::string out = "'";
-  out.append(s.substr(0, kMax));
-  if (s.size() > kMax) out += "...";
-  return out + "'";
-}
-
-std::string numberText(double v) {
-  char buf[40];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
 }
 
 // For messages: a few significant digits are what a person needs.
