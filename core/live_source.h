@@ -1,0 +1,60 @@
+// Live input: a camera through OpenCV's VideoCapture and an orientation-sensor stream over
+// UDP (line format in docs/sensor-stream.md), together as a Source.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/source.h"
+
+namespace vantage {
+
+// A live input that cannot be opened or has failed: names the device, address or port.
+class LiveSourceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One line of the sensor stream: "<t_ns> <qw> <qx> <qy> <qz>" (R_ST, Hamilton, w first).
+// nullopt for a malformed line, with the reason in `why`.
+std::optional<SensorSample> parseSensorLine(std::string_view line, std::string* why = nullptr);
+
+// Receives the sensor stream on a UDP port: one or more lines per datagram. Binds to
+// loopback unless another address is given. Malformed lines are counted and dropped.
+class UdpSensorReceiver {
+ public:
+  // port 0 picks a free port (see port()). Throws LiveSourceError when binding fails.
+  explicit UdpSensorReceiver(int port, const std::string& bindAddress = "127.0.0.1");
+  ~UdpSensorReceiver();
+  UdpSensorReceiver(const UdpSensorReceiver&) = delete;
+  UdpSensorReceiver& operator=(const UdpSensorReceiver&) = delete;
+
+  // Never blocks: the well-formed samples received since the last call, in time order
+  // (samples older than the newest one already returned are dropped and counted).
+  std::vector<SensorSample> poll();
+  int port() const;
+  int64_t received() const;         // well-formed samples
+  int64_t malformed() const;        // lines dropped as malformed or out of order
+  std::string lastProblem() const;  // the newest reason a line was dropped, "" when none
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct LiveSourceOptions {
+  std::string camera = "0";  // a device index ("0") or a path/URL VideoCapture opens
+  CameraIntrinsics intrinsics = CameraIntrinsics::paperCamera();  // frames must match its size
+  int udpPort = 5555;
+  std::string bindAddress = "127.0.0.1";
+};
+
+// Opens the camera and the sensor port. The source is unbounded (frameCount() == -1);
+// next() blocks until the camera's next frame. Throws LiveSourceError.
+std::unique_ptr<Source> openLiveSource(const LiveSourceOptions& options);
+
+}  // namespace vantage

@@ -1,0 +1,58 @@
+// Projects (docs/project-format.md): what the authoring tool opens. A project file names
+// the site file being authored, the wireframe models to draw and the source to run
+// (simulator settings, a recording or a live camera); the site file is what the runtime
+// gets. Paths in a project are relative to the project file's folder.
+#pragma once
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/live_source.h"
+
+namespace vantage {
+
+// A project file that cannot be read: what() names the file and the JSON pointer of the
+// problem, like SiteFileError.
+class ProjectFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class SourceKind { kSimulator, kRecording, kLive };
+
+struct SimulatorSettings {
+  std::string panorama = "city.exr";  // a file name found by findPanorama, or a path
+  std::string sensorProfile = "fog";  // sensorProfile(): "fog" or "mems"
+  uint64_t seed = 1;
+  double durationS = 3600.0;
+  double fps = 30.0;
+  double initialAzimuthDeg = 0.0;  // where the head motion's opening hold looks
+};
+
+struct SourceSettings {
+  SourceKind kind = SourceKind::kSimulator;
+  SimulatorSettings simulator;
+  std::string recordingPath;  // kRecording
+  LiveSourceOptions live;     // kLive (intrinsics come from the site)
+};
+
+struct Project {
+  std::string name;
+  std::string sitePath = "site.json";   // relative to the project folder
+  std::vector<std::string> modelPaths;  // glTF files, relative to the project folder
+  SourceSettings source;
+};
+
+Project loadProject(const std::string& path);
+void saveProject(const Project& project, const std::string& path);  // atomic
+
+// Absolute path of `relative` against the folder of `projectPath`.
+std::string resolveProjectPath(const std::string& projectPath, const std::string& relative);
+
+// A panorama named in simulator settings: an absolute or project-relative path when it
+// exists, else the file name looked up in $VANTAGE_DATA_DIR, then in the data folder the
+// build was configured with. Throws ProjectFileError naming every place looked in.
+std::string findPanorama(const std::string& name, const std::string& projectPath);
+
+}  // namespace vantage
