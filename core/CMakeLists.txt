@@ -22,8 +22,12 @@ add_library(vantage_core STATIC
   message_text.h
   panorama.cpp
   panorama.h
+  project_file.cpp
+  project_file.h
   recording.cpp
   recording.h
+  recovery_file.cpp
+  recovery_file.h
   registration_error.cpp
   registration_error.h
   rotation.cpp
@@ -50,6 +54,8 @@ add_library(vantage_core STATIC
 )
 target_include_directories(vantage_core PUBLIC ${PROJECT_SOURCE_DIR})
 set_property(SOURCE site_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS VANTAGE_VERSION="${PROJECT_VERSION}")
+set_property(SOURCE project_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             VANTAGE_DEFAULT_DATA_DIR="${VANTAGE_DATA_DIR}")
 target_link_libraries(vantage_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
          nlohmann_json::nlohmann_json Threads::Threads

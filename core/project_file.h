@@ -47,6 +47,16 @@ struct Project {
 Project loadProject(const std::string& path);
 void saveProject(const Project& project, const std::string& path);  // atomic
 
+// The "format" and "version" a project file carries; a newer version is refused.
+inline constexpr const char* kProjectFormatName = "vantage-project";
+inline constexpr int kProjectFormatVersion = 1;
+
+// The same for a document in memory; `file` prefixes the messages ("" for none).
+Project parseProject(const std::string& jsonText, const std::string& file = "");
+// The document saveProject writes (every setting, pretty-printed, keys in a fixed order).
+// Throws ProjectFileError for a project that would not load back (nothing to write then).
+std::string serializeProject(const Project& project);
+
 // Absolute path of `relative` against the folder of `projectPath`.
 std::string resolveProjectPath(const std::string& projectPath, const std::string& relative);
 
