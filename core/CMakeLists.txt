@@ -19,6 +19,8 @@ add_library(vantage_core STATIC
   landmark.h
   landmark_selector.cpp
   landmark_selector.h
+  live_source.cpp
+  live_source.h
   message_text.h
   panorama.cpp
   panorama.h

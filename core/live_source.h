@@ -23,6 +23,17 @@ class LiveSourceError : public std::runtime_error {
 // nullopt for a malformed line, with the reason in `why`.
 std::optional<SensorSample> parseSensorLine(std::string_view line, std::string* why = nullptr);
 
+// How far a sent quaternion's norm may be from 1 (it is normalised; larger errors refused).
+inline constexpr double kSensorQuatNormTolerance = 1e-3;
+// Blank lines and lines whose first non-blank character is '#': skipped by the receiver,
+// neither samples nor malformed.
+bool isSensorLineIgnored(std::string_view line);
+// The line for a sample, without '\n': t_ns and the quaternion with 17 significant digits.
+std::string formatSensorLine(const SensorSample& sample);
+// The clock of the stream (docs/sensor-stream.md): CLOCK_REALTIME in nanoseconds. Live frames
+// are stamped with it, and senders must stamp samples with it too.
+int64_t sensorStreamClockNs();
+
 // Receives the sensor stream on a UDP port: one or more lines per datagram. Binds to
 // loopback unless another address is given. Malformed lines are counted and dropped.
 class UdpSensorReceiver {
@@ -56,5 +67,16 @@ struct LiveSourceOptions {
 // Opens the camera and the sensor port. The source is unbounded (frameCount() == -1);
 // next() blocks until the camera's next frame. Throws LiveSourceError.
 std::unique_ptr<Source> openLiveSource(const LiveSourceOptions& options);
+
+// What a live source has taken in so far, for display; safe to ask from any thread.
+struct LiveSourceStatus {
+  int udpPort = 0;  // the port bound (the free one picked when the options said 0)
+  int64_t frames = 0;
+  int64_t sensorReceived = 0;
+  int64_t sensorMalformed = 0;  // malformed or out-of-order lines
+  std::string lastSensorProblem;
+};
+// nullopt when the source is not one openLiveSource made.
+std::optional<LiveSourceStatus> liveSourceStatus(const Source& source);
 
 }  // namespace vantage
