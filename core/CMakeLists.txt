@@ -47,6 +47,8 @@ add_library(vantage_core STATIC
   source.h
   template_matcher.cpp
   template_matcher.h
+  wireframe.cpp
+  wireframe.h
 )
 target_include_directories(vantage_core PUBLIC ${PROJECT_SOURCE_DIR})
 set_property(SOURCE site_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS VANTAGE_VERSION="${PROJECT_VERSION}")

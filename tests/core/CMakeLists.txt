@@ -29,3 +29,4 @@ if(CLANG_FORMAT)
            COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DCLANG_FORMAT=${CLANG_FORMAT}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
 endif()
+vantage_add_test(core wireframe wireframe_test.cpp)
