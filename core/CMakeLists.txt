@@ -48,6 +48,8 @@ add_library(vantage_core STATIC
   template_matcher.cpp
   template_matcher.h
   wireframe.cpp
+  wireframe_alignment.cpp
+  wireframe_alignment.h
   wireframe.h
 )
 target_include_directories(vantage_core PUBLIC ${PROJECT_SOURCE_DIR})
