@@ -36,7 +36,9 @@ std::vector<double> edgeOffsetsPx(const Wireframe& wireframe, const PinholeCamer
   cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), 1.0);
   std::vector<double> offsets;
   int noEdge = 0;
-  const double step = 0.25;
+  // 1 px steps: bilinear samples are linear between pixel centres, so finer steps would only
+  // find a pixel's interval; a parabola through three differences gives the sub-pixel offset.
+  const double step = 1.0;
   const int n = static_cast<int>(std::ceil(options.searchPx / step));
   std::vector<double> profile(2 * n + 3);
   for (const Polyline2& line : projectWireframe(wireframe, camera, R_VW, viewpointW, 4.0, 0.0)) {
