@@ -7,3 +7,7 @@ vantage_add_test(app vantage_site vantage_site_test.cpp)
 target_compile_definitions(test_app_vantage_site PRIVATE
   VANTAGE_SITE_EXE="$<TARGET_FILE:vantage-site>" VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>")
 add_dependencies(test_app_vantage_site vantage-site vantage-sim)
+vantage_add_test(app vantage_trace vantage_trace_test.cpp)
+target_compile_definitions(test_app_vantage_trace PRIVATE
+  VANTAGE_TRACE_EXE="$<TARGET_FILE:vantage-trace>")
+add_dependencies(test_app_vantage_trace vantage-trace)
