@@ -312,6 +312,18 @@ TEST(Wireframe, MalformedInputsAreRejectedWithTheirPlace) {
   expectError(dir.file("truncated.glb"), {"truncated"});
   writeText(dir.file("header.glb"), glb.substr(0, 10));
   expectError(dir.file("header.glb"), {"truncated"});
+  // Cut anywhere, or with a byte flipped anywhere: a WireframeError, or a model, never a crash.
+  for (size_t n = 0; n < glb.size(); n += 3) {
+    writeText(dir.file("cut.glb"), glb.substr(0, n));
+    EXPECT_THROW(loadWireframe(dir.file("cut.glb")), WireframeError) << n;
+    std::string flipped = glb;
+    flipped[n] = static_cast<char>(flipped[n] ^ 0x5a);
+    writeText(dir.file("flipped.glb"), flipped);
+    try {
+      loadWireframe(dir.file("flipped.glb"));
+    } catch (const WireframeError&) {
+    }
+  }
 
   GltfBuilder noPosition = cube;
   noPosition.withPosition = false;
