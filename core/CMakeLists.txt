@@ -5,6 +5,8 @@ add_library(vantage_core STATIC
   atomic_file.h
   base64.cpp
   base64.h
+  calibration_assistant.cpp
+  calibration_assistant.h
   camera.cpp
   camera.h
   dataset_import.cpp

@@ -38,6 +38,9 @@ struct CalibrationFit {
   double thetaSVStdDeg = 0.0;  // 1-sigma of theta_SV from the fit's covariance
   int observations = 0;
   int points = 0;
+  // Observations rejected as mismatches (Huber loss, then one pass rejecting residuals
+  // beyond max(3 px, 5 robust sigma)); the residuals above are over the others.
+  int outliers = 0;
 };
 
 // Gauss-Newton from `initial` over the observations; points with fewer than two
