@@ -1,6 +1,7 @@
 // vantage-site: headless authoring of site files. Each subcommand loads the site, applies
 // one edit through the same SiteDocument commands the GUI uses, and saves atomically.
 #include <CLI/CLI.hpp>
+#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -8,6 +9,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "core/calibration_assistant.h"
+#include "core/calibration_correspondences.h"
 #include "core/landmark_selector.h"
 #include "core/recording.h"
 #include "core/sensor_track.h"
@@ -155,6 +158,27 @@ int main(int argc, char** argv) {
   cmdTheta->add_option("site", site, "site file")->required();
   cmdTheta->add_option("--deg", thetaSVDeg, "theta_SV in degrees")->required();
 
+  // estimate-theta-sv
+  CorrespondenceOptions corr;
+  corr.seconds = 30.0;
+  bool full = false, dryRun = false, forceLandmarks = false;
+  auto* cmdEstimate = app.add_subcommand(
+      "estimate-theta-sv",
+      "estimate theta_SV (or with --full the whole mounting) from features matched over a "
+      "recording in which the head pitches and rolls (docs/calibration.md)");
+  cmdEstimate->add_option("site", site, "site file (calibrated)")->required();
+  cmdEstimate->add_option("--recording", recording, "recording folder")->required();
+  cmdEstimate->add_option("--from-frame", corr.fromFrame, "first frame to look at");
+  cmdEstimate->add_option("--seconds", corr.seconds, "how much of the recording to use")
+      ->check(CLI::Range(0.5, 3600.0));
+  cmdEstimate->add_option("--every-frames", corr.everyFrames, "look at one frame in this many")
+      ->check(CLI::Range(1, 10000));
+  cmdEstimate->add_flag("--full", full,
+                        "refine phi_SV and psi_SV too (theta_TW keeps following eq. 11)");
+  cmdEstimate->add_flag("--dry-run", dryRun, "print the estimate, leave the site as it is");
+  cmdEstimate->add_flag("--force", forceLandmarks,
+                        "update the calibration even though the site has landmarks");
+
   auto* cmdInfo = app.add_subcommand("info", "print a site file");
   cmdInfo->add_option("site", site, "site file")->required();
   auto* cmdValidate = app.add_subcommand("validate", "check a site file and its models");
@@ -232,6 +256,60 @@ int main(int argc, char** argv) {
       std::printf("R_ST^0 from %d samples (spread %.4f deg)\n", avg.count, avg.spreadDeg);
       std::printf("phi_SV %.4f  psi_SV %.4f  theta_SV %.4f  theta_TW %.4f deg\n", c.phiSVDeg,
                   c.psiSVDeg, c.thetaSVDeg, c.thetaTWDeg);
+    } else if (*cmdEstimate) {
+      const Recording rec = openRecordingFor(doc.site(), recording);
+      checkFrame(rec, corr.fromFrame);
+      const Site& s = doc.site();
+      if (!s.calibrationInfo.calibrated)
+        throw CliError("the site is not calibrated yet: run `vantage-site calibrate` first");
+      // Landmark directions were captured through the old calibration: a new theta_SV
+      // makes them inconsistent until they are captured again.
+      if (!s.landmarks.empty() && !dryRun && !forceLandmarks)
+        throw CliError("the site has " + std::to_string(s.landmarks.size()) +
+                       " landmarks captured with the current calibration; their directions "
+                       "would need capturing again after theta_SV changes (remove them, or use "
+                       "--force and capture them again, or --dry-run)");
+      if (!s.landmarks.empty())
+        std::fprintf(stderr,
+                     "warning: the site's %zu landmarks were captured with the old calibration; "
+                     "capture them again\n",
+                     s.landmarks.size());
+      corr.capture = captureOptionsOf(s);
+      const CorrespondenceSet set = collectCorrespondences(rec, s.calibration, corr);
+      std::printf("frames %" PRId64 "..%" PRId64
+                  ": %d looked at, %d features picked in %d frames, "
+                  "%d of %d matches kept, %zu observations\n",
+                  set.firstFrame, set.lastFrame, set.frames, set.features, set.picks, set.matches,
+                  set.attempts, set.observations.size());
+      const CalibrationRefinement refinement =
+          full ? CalibrationRefinement::kFull : CalibrationRefinement::kThetaSV;
+      const CalibrationFit fit =
+          fitCalibration(s.camera, s.calibration, set.observations, refinement);
+      if (!fit.ok) throw CliError("cannot estimate theta_SV: " + fit.why);
+      const SensorCalibration& c = fit.calibration;
+      std::printf("residual rms %.3f px (%.4f deg) before, %.3f px (%.4f deg) after, max %.2f px\n",
+                  fit.rmsBeforePx, fit.rmsBeforeDeg, fit.rmsAfterPx, fit.rmsAfterDeg,
+                  fit.maxAfterPx);
+      std::printf("%d observations of %d features used, %d rejected as mismatches\n",
+                  fit.observations, fit.points, fit.outliers);
+      std::printf("theta_SV %.4f deg (std %.4f, was %.4f)\n", c.thetaSVDeg, fit.thetaSVStdDeg,
+                  s.calibration.thetaSVDeg);
+      std::printf("phi_SV %.4f  psi_SV %.4f  theta_SV %.4f  theta_TW %.4f deg%s\n", c.phiSVDeg,
+                  c.psiSVDeg, c.thetaSVDeg, c.thetaTWDeg, dryRun ? "  (dry run: not saved)" : "");
+      if (!dryRun) {
+        char method[256];
+        std::snprintf(method, sizeof method,
+                      "; %s estimated from %s frames %" PRId64 "..%" PRId64
+                      " (%d observations of %d features, theta_SV std %.4f deg)",
+                      full ? "phi_SV, psi_SV, theta_SV" : "theta_SV",
+                      std::filesystem::path(recording).filename().string().c_str(), set.firstFrame,
+                      set.lastFrame, fit.observations, fit.points, fit.thetaSVStdDeg);
+        // A repeated estimate replaces the previous one's note.
+        std::string base = s.calibrationInfo.method;
+        for (const char* note : {"; theta_SV estimated", "; phi_SV, psi_SV, theta_SV estimated"})
+          if (const size_t at = base.find(note); at != std::string::npos) base.resize(at);
+        doc.execute(commands::setCalibration(c, {true, nowUtc(), base + method}));
+      }
     } else if (*cmdAdd) {
       const Recording rec = openRecordingFor(doc.site(), recording);
       checkFrame(rec, frame);

@@ -7,6 +7,8 @@ add_library(vantage_core STATIC
   base64.h
   calibration_assistant.cpp
   calibration_assistant.h
+  calibration_correspondences.cpp
+  calibration_correspondences.h
   camera.cpp
   camera.h
   dataset_import.cpp
