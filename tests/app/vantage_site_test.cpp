@@ -163,5 +163,63 @@ TEST_F(VantageSiteTest, BadInputGivesClearErrors) {
   EXPECT_NE(r.exitCode, 0);
 }
 
+// theta_SV is left at 0 by the calibration and estimated from the recording alone; the
+// simulator drew the true mounting (each angle within +-3 deg) from the seed.
+TEST(VantageSiteEstimateThetaSVTest, RecoversTheSimulatedMountingFromTheRecording) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("vantage_site_theta_sv_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const int seed : {5, 1}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const std::string rec = (dir / ("rec" + std::to_string(seed))).string();
+    const std::string sim = std::string(VANTAGE_SIM_EXE) + " --panorama " + VANTAGE_DATA_DIR +
+                            "/city.exr --out " + rec + " --seconds 36 --seed " +
+                            std::to_string(seed) + " --sensor fog --initial-azimuth-deg 30" +
+                            " --tilt-error-deg 0 --quiet > /dev/null 2>&1";
+    ASSERT_EQ(std::system(sim.c_str()), 0);
+    const std::string site = (dir / ("s" + std::to_string(seed) + ".site.json")).string();
+    ASSERT_EQ(run("new --out " + site + " --camera-from " + rec).exitCode, 0);
+    CliRun r = run("calibrate " + site + " --recording " + rec +
+                   " --at-frame 45 --initial-azimuth-deg 30");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+
+    const Recording recording = Recording::open(rec);
+    ASSERT_TRUE(recording.meta().simulation);
+    const Mat3 trueR_VS = recording.meta().simulation->R_VS;
+    const double trueThetaSV = toEuler(trueR_VS.transpose()).azimuthDeg;
+    ASSERT_GT(std::abs(loadSite(site).calibration.thetaSVDeg - trueThetaSV), 0.3);
+
+    // The hold at the start is level: theta_SV cannot be seen there.
+    r = run("estimate-theta-sv " + site + " --recording " + rec + " --seconds 2.5");
+    EXPECT_NE(r.exitCode, 0);
+    EXPECT_NE(r.output.find("not observable"), std::string::npos) << r.output;
+
+    r = run("estimate-theta-sv " + site + " --recording " + rec + " --seconds 30 --dry-run");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("dry run"), std::string::npos) << r.output;
+    EXPECT_EQ(loadSite(site).calibration.thetaSVDeg, 0.0);
+
+    r = run("estimate-theta-sv " + site + " --recording " + rec + " --seconds 30");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const Site s = loadSite(site);
+    EXPECT_NEAR(s.calibration.thetaSVDeg, trueThetaSV, 0.1) << r.output;
+    EXPECT_LT(rotationAngleDeg(s.calibration.R_VS(), trueR_VS), 0.15) << r.output;
+    EXPECT_NE(s.calibrationInfo.method.find("theta_SV estimated"), std::string::npos);
+    // theta_TW moved by eq. (11): the sensor's reference azimuth matches the simulator's.
+    EXPECT_NEAR(angleDiffDeg(s.calibration.thetaTWDeg, recording.meta().simulation->thetaTWDeg),
+                0.0, 0.1);
+
+    // Once the site has landmarks, a new theta_SV would invalidate them: refused.
+    ASSERT_EQ(run("add-landmark " + site + " --recording " + rec + " --frame 45 --pixel 320,240")
+                  .exitCode,
+              0);
+    r = run("estimate-theta-sv " + site + " --recording " + rec + " --seconds 10");
+    EXPECT_NE(r.exitCode, 0);
+    EXPECT_NE(r.output.find("landmarks"), std::string::npos) << r.output;
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace vantage
