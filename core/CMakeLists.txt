@@ -13,6 +13,8 @@ add_library(vantage_core STATIC
   drift_compensator.h
   drift_corrector.cpp
   drift_corrector.h
+  error_stats.cpp
+  error_stats.h
   head_motion.cpp
   head_motion.h
   landmark.cpp
@@ -45,8 +47,12 @@ add_library(vantage_core STATIC
   site_file.cpp
   site_file.h
   source.h
+  svg_plot.cpp
+  svg_plot.h
   template_matcher.cpp
   template_matcher.h
+  track_run.cpp
+  track_run.h
 )
 target_include_directories(vantage_core PUBLIC ${PROJECT_SOURCE_DIR})
 set_property(SOURCE site_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS VANTAGE_VERSION="${PROJECT_VERSION}")

@@ -2,6 +2,8 @@
 // really are points of the scene are drawn, at check points that are not landmarks.
 #pragma once
 
+#include <vector>
+
 #include "core/camera.h"
 
 namespace vantage {
@@ -15,5 +17,12 @@ struct RegistrationError {
 // the direction the true orientation sees there, drawn where `estimated` projects it.
 RegistrationError registrationError(const PinholeCamera& camera, const Mat3& estimatedR_VW,
                                     const Mat3& trueR_VW, int cols = 5, int rows = 4);
+
+// The check points of registrationError: a cols x rows grid of pixels (inset by half a cell).
+std::vector<Vec2> checkPointGrid(const CameraIntrinsics& camera, int cols, int rows);
+
+// The same measure at the given check points (pixels of the true view); all zero when empty.
+RegistrationError registrationErrorAt(const PinholeCamera& camera, const Mat3& estimatedR_VW,
+                                      const Mat3& trueR_VW, const std::vector<Vec2>& checkPointsPx);
 
 }  // namespace vantage
