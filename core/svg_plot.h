@@ -24,7 +24,8 @@ struct SvgPlot {
 };
 
 // Round tick values ("nice numbers": 1, 2 or 5 times a power of ten) covering [lo, hi]:
-// the first tick <= lo, the last >= hi, about `target` intervals.
+// the step is the smallest such number >= (hi - lo) / target, the first tick <= lo and the
+// last >= hi.
 std::vector<double> niceTicks(double lo, double hi, int target = 6);
 
 // The plot as a standalone SVG document. Each series is one <polyline class="series">

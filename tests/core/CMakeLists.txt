@@ -16,6 +16,10 @@ vantage_add_test(core drift_compensator drift_compensator_test.cpp)
 vantage_add_test(core site_document site_document_test.cpp)
 vantage_add_test(core registration_error registration_error_test.cpp)
 vantage_add_test(core template_matcher template_matcher_test.cpp)
+vantage_add_test(core error_stats error_stats_test.cpp)
+vantage_add_test(core svg_plot svg_plot_test.cpp)
+vantage_add_test(core track_run track_run_test.cpp)
+vantage_add_test(core simulator_prefix simulator_prefix_test.cpp)
 
 # The core never sees a window: no GLFW, ImGui or OpenGL header anywhere under core/.
 add_test(NAME core/no_gui_includes
