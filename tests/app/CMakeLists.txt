@@ -7,3 +7,8 @@ vantage_add_test(app vantage_site vantage_site_test.cpp)
 target_compile_definitions(test_app_vantage_site PRIVATE
   VANTAGE_SITE_EXE="$<TARGET_FILE:vantage-site>" VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>")
 add_dependencies(test_app_vantage_site vantage-site vantage-sim)
+vantage_add_test(app vantage_track vantage_track_test.cpp)
+target_compile_definitions(test_app_vantage_track PRIVATE
+  VANTAGE_TRACK_EXE="$<TARGET_FILE:vantage-track>" VANTAGE_SITE_EXE="$<TARGET_FILE:vantage-site>"
+  VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>")
+add_dependencies(test_app_vantage_track vantage-track vantage-site vantage-sim)
