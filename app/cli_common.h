@@ -54,10 +54,10 @@ class SimulatorFlags {
     if (withCamera) {
       width_ = app.add_option("--width", width, "Image width (px)")->capture_default_str();
       height_ = app.add_option("--height", height, "Image height (px)")->capture_default_str();
-      hfov_ = app.add_option("--hfov-deg", hfovDeg, "Horizontal field of view")
-                  ->capture_default_str();
-      vfov_ = app.add_option("--vfov-deg", vfovDeg,
-                             "Vertical field of view (default: square pixels)");
+      hfov_ =
+          app.add_option("--hfov-deg", hfovDeg, "Horizontal field of view")->capture_default_str();
+      vfov_ =
+          app.add_option("--vfov-deg", vfovDeg, "Vertical field of view (default: square pixels)");
     }
     app.add_option("--sensor", sensorName, "Sensor profile")
         ->check(CLI::IsMember(sensorProfileNames()))
@@ -96,8 +96,8 @@ class SimulatorFlags {
     o.panoramaPath = panoramaPath;
     o.fps = fps;
     o.durationS = minutes_->count() ? 60.0 * minutes : seconds_->count() ? seconds : 60.0;
-    if ((width_ && width_->count()) || (height_ && height_->count()) ||
-        (hfov_ && hfov_->count()) || (vfov_ && vfov_->count()))
+    if ((width_ && width_->count()) || (height_ && height_->count()) || (hfov_ && hfov_->count()) ||
+        (vfov_ && vfov_->count()))
       o.camera = CameraIntrinsics::fromFov(width, height, hfovDeg, vfovDeg);
     o.seed = seed;
     o.sensor = sensorProfile(sensorName);
@@ -159,8 +159,7 @@ class Progress {
       lastDraw_ = now;
       constexpr int kWidth = 30;
       const int filled = static_cast<int>(kWidth * done / total);
-      const double wall =
-          std::max(std::chrono::duration<double>(now - start_).count(), 1e-9);
+      const double wall = std::max(std::chrono::duration<double>(now - start_).count(), 1e-9);
       std::fprintf(stderr, "\r[%s%s] %3d%%  %.1f/%.1f s  %.0f frames/s",
                    std::string(filled, '#').c_str(), std::string(kWidth - filled, '.').c_str(),
                    static_cast<int>(100 * done / total), static_cast<double>(done) / fps_,

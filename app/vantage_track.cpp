@@ -140,7 +140,8 @@ int run(int argc, char** argv) {
   }
 
   if (!quiet)
-    progress = std::make_unique<cli::Progress>("vantage-track", source->frameCount(), source->fps());
+    progress =
+        std::make_unique<cli::Progress>("vantage-track", source->frameCount(), source->fps());
   runner.run(*source, sourceName);
   const TrackSummary& s = runner.summary();
 

@@ -16,7 +16,8 @@ std::vector<Vec2> checkPointGrid(const CameraIntrinsics& camera, int cols, int r
 }
 
 RegistrationError registrationErrorAt(const PinholeCamera& camera, const Mat3& estimatedR_VW,
-                                      const Mat3& trueR_VW, const std::vector<Vec2>& checkPointsPx) {
+                                      const Mat3& trueR_VW,
+                                      const std::vector<Vec2>& checkPointsPx) {
   RegistrationError e;
   if (checkPointsPx.empty()) return e;
   const Mat3 delta = estimatedR_VW * trueR_VW.transpose();  // true camera -> estimated camera
@@ -25,8 +26,8 @@ RegistrationError registrationErrorAt(const PinholeCamera& camera, const Mat3& e
     const Vec3 drawn = delta * ray;
     const Projection p = camera.project(drawn);
     // A point drawn behind the camera is as wrong as it gets: count half the image width.
-    const double errPx = p.status == ProjectionStatus::kBehindCamera ? camera.width() / 2.0
-                                                                     : (p.pixel - px).norm();
+    const double errPx =
+        p.status == ProjectionStatus::kBehindCamera ? camera.width() / 2.0 : (p.pixel - px).norm();
     const double errDeg = radToDeg(std::atan2(ray.cross(drawn).norm(), ray.dot(drawn)));
     e.meanPx += errPx;
     e.meanDeg += errDeg;

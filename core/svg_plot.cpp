@@ -14,11 +14,20 @@ std::string escapeXml(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -114,11 +123,11 @@ std::string renderSvgPlot(const SvgPlot& plot) {
     o << "<text class=\"tick y\" x=\"" << number(left - 8) << "\" y=\"" << number(py(t) + 4)
       << "\" text-anchor=\"end\">" << number(t) << "</text>\n";
   }
-  o << "<rect class=\"plot-area\" x=\"" << number(left) << "\" y=\"" << number(top)
-    << "\" width=\"" << number(right - left) << "\" height=\"" << number(bottom - top)
+  o << "<rect class=\"plot-area\" x=\"" << number(left) << "\" y=\"" << number(top) << "\" width=\""
+    << number(right - left) << "\" height=\"" << number(bottom - top)
     << "\" fill=\"none\" stroke=\"black\"/>\n";
-  o << "<text class=\"label x\" x=\"" << number((left + right) / 2) << "\" y=\""
-    << number(H - 18) << "\" text-anchor=\"middle\">" << escapeXml(plot.xLabel) << "</text>\n";
+  o << "<text class=\"label x\" x=\"" << number((left + right) / 2) << "\" y=\"" << number(H - 18)
+    << "\" text-anchor=\"middle\">" << escapeXml(plot.xLabel) << "</text>\n";
   o << "<text class=\"label y\" x=\"18\" y=\"" << number((top + bottom) / 2)
     << "\" text-anchor=\"middle\" transform=\"rotate(-90 18 " << number((top + bottom) / 2)
     << ")\">" << escapeXml(plot.yLabel) << "</text>\n";
@@ -139,8 +148,8 @@ std::string renderSvgPlot(const SvgPlot& plot) {
   }
   const double legendW = 230, rowH = 20;
   const double lx = right - legendW - 10, ly = top + 10;
-  o << "<g class=\"legend\">\n<rect x=\"" << number(lx) << "\" y=\"" << number(ly)
-    << "\" width=\"" << number(legendW) << "\" height=\""
+  o << "<g class=\"legend\">\n<rect x=\"" << number(lx) << "\" y=\"" << number(ly) << "\" width=\""
+    << number(legendW) << "\" height=\""
     << number(rowH * static_cast<double>(plot.series.size()) + 10)
     << "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#888\"/>\n";
   for (size_t i = 0; i < plot.series.size(); ++i) {

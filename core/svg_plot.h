@@ -9,9 +9,9 @@
 namespace vantage {
 
 struct SvgSeries {
-  std::string name;              // legend text
+  std::string name;               // legend text
   std::string color = "#1f77b4";  // any SVG colour
-  std::vector<double> x, y;      // same length; pairs with a non-finite value are skipped
+  std::vector<double> x, y;       // same length; pairs with a non-finite value are skipped
 };
 
 struct SvgPlot {

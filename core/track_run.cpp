@@ -14,8 +14,8 @@ namespace {
 
 std::string describeCamera(const CameraIntrinsics& k) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%dx%d fx %.3f fy %.3f cx %.3f cy %.3f%s", k.width, k.height,
-                k.fx, k.fy, k.cx, k.cy, k.distortion.isZero() ? "" : " with distortion");
+  std::snprintf(buf, sizeof buf, "%dx%d fx %.3f fy %.3f cx %.3f cy %.3f%s", k.width, k.height, k.fx,
+                k.fy, k.cx, k.cy, k.distortion.isZero() ? "" : " with distortion");
   return buf;
 }
 
@@ -39,11 +39,11 @@ void appendOrientation(std::string& out, bool valid, const Mat3& R) {
 }
 
 nlohmann::json statsJson(const TrackErrorSummary& s) {
-  return {{"median_px", s.px.median}, {"p95_px", s.px.p95},       {"p99_px", s.px.p99},
-          {"max_px", s.px.max},       {"mean_px", s.px.mean},     {"median_deg", s.deg.median},
-          {"p95_deg", s.deg.p95},     {"p99_deg", s.deg.p99},     {"max_deg", s.deg.max},
-          {"mean_deg", s.deg.mean},   {"max_point_px", s.maxPointPx},
-          {"max_point_deg", s.maxPointDeg}};
+  return {
+      {"median_px", s.px.median}, {"p95_px", s.px.p95},           {"p99_px", s.px.p99},
+      {"max_px", s.px.max},       {"mean_px", s.px.mean},         {"median_deg", s.deg.median},
+      {"p95_deg", s.deg.p95},     {"p99_deg", s.deg.p99},         {"max_deg", s.deg.max},
+      {"mean_deg", s.deg.mean},   {"max_point_px", s.maxPointPx}, {"max_point_deg", s.maxPointDeg}};
 }
 
 }  // namespace
@@ -70,8 +70,8 @@ std::string cameraMismatch(const CameraIntrinsics& site, const std::string& site
                     near(site.cx, source.cx) && near(site.cy, source.cy) && near(a.k1, b.k1) &&
                     near(a.k2, b.k2) && near(a.p1, b.p1) && near(a.p2, b.p2) && near(a.k3, b.k3);
   if (same) return {};
-  return "camera mismatch: site " + siteName + " has " + describeCamera(site) + ", " +
-         sourceName + " has " + describeCamera(source);
+  return "camera mismatch: site " + siteName + " has " + describeCamera(site) + ", " + sourceName +
+         " has " + describeCamera(source);
 }
 
 TrackRun::TrackRun(Site site, std::string siteName, TrackRunOptions options)
@@ -194,8 +194,10 @@ void TrackRun::run(Source& source, const std::string& sourceName) {
     s.uncorrected.maxPointPx = std::max(s.uncorrected.maxPointPx, r.uncorrected.maxPx);
     s.uncorrected.maxPointDeg = std::max(s.uncorrected.maxPointDeg, r.uncorrected.maxDeg);
     // Unwrapped, so a drift past +-180 deg still fits a line.
-    if (!firstAz) unwrap += angleDiffDeg(r.uncorrectedAzimuthErrorDeg, previous);
-    else unwrap = r.uncorrectedAzimuthErrorDeg;
+    if (!firstAz)
+      unwrap += angleDiffDeg(r.uncorrectedAzimuthErrorDeg, previous);
+    else
+      unwrap = r.uncorrectedAzimuthErrorDeg;
     firstAz = false;
     previous = r.uncorrectedAzimuthErrorDeg;
     tH.push_back(static_cast<double>(r.tNs) * 1e-9 / 3600.0);

@@ -65,8 +65,8 @@ struct TrackFrameRecord {
 };
 
 struct TrackErrorSummary {
-  ErrorStats px, deg;        // of the per-frame mean over the check points (the paper's)
-  double maxPointPx = 0.0;   // the largest error of any single check point
+  ErrorStats px, deg;       // of the per-frame mean over the check points (the paper's)
+  double maxPointPx = 0.0;  // the largest error of any single check point
   double maxPointDeg = 0.0;
 };
 

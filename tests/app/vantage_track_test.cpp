@@ -55,11 +55,11 @@ class VantageTrackTest : public ::testing::Test {
                                "/city.exr --seconds 24 --seed 5 --initial-azimuth-deg 30 "
                                "--tilt-error-deg 0 --frames avi --quiet";
     // The authoring session (fog) and, with the same head motion, a fast-drifting sensor.
-    ASSERT_EQ(std::system((common + " --out " + (dir_ / "author").string() + " > /dev/null 2>&1")
-                              .c_str()),
+    ASSERT_EQ(std::system(
+                  (common + " --out " + (dir_ / "author").string() + " > /dev/null 2>&1").c_str()),
               0);
-    ASSERT_EQ(std::system((common + " --drift-deg-per-hour 300 --out " +
-                           (dir_ / "drift").string() + " > /dev/null 2>&1")
+    ASSERT_EQ(std::system((common + " --drift-deg-per-hour 300 --out " + (dir_ / "drift").string() +
+                           " > /dev/null 2>&1")
                               .c_str()),
               0);
     const std::string s = sitePath(), rec = (dir_ / "author").string();
@@ -67,14 +67,14 @@ class VantageTrackTest : public ::testing::Test {
     const Recording recording = Recording::open(rec);
     // The operator tunes theta_SV by eye; here it is taken from the simulated mounting.
     const double thetaSV = toEuler(recording.meta().simulation->R_VS.transpose()).azimuthDeg;
-    ASSERT_EQ(site("calibrate " + s + " --recording " + rec +
-                   " --at-frame 45 --initial-azimuth-deg 30 --theta-sv-deg " +
-                   std::to_string(thetaSV))
+    ASSERT_EQ(
+        site("calibrate " + s + " --recording " + rec +
+             " --at-frame 45 --initial-azimuth-deg 30 --theta-sv-deg " + std::to_string(thetaSV))
+            .exitCode,
+        0);
+    ASSERT_EQ(site("auto-landmarks " + s + " --recording " + rec + " --count 20 --from-frame 90")
                   .exitCode,
               0);
-    ASSERT_EQ(
-        site("auto-landmarks " + s + " --recording " + rec + " --count 20 --from-frame 90").exitCode,
-        0);
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
 
@@ -142,8 +142,8 @@ TEST_F(VantageTrackTest, BadInputGivesClearErrors) {
     doc["camera"]["height"] = 240;
     std::ofstream((dir_ / "resized.site.json").string()) << doc.dump(2);
   }
-  r = track("--site " + (dir_ / "resized.site.json").string() + " --recording " + rec +
-            " --out " + out);
+  r = track("--site " + (dir_ / "resized.site.json").string() + " --recording " + rec + " --out " +
+            out);
   EXPECT_NE(r.exitCode, 0);
   EXPECT_NE(r.output.find("camera mismatch"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("320x240"), std::string::npos) << r.output;

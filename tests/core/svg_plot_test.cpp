@@ -70,7 +70,8 @@ TEST(SvgPlot, SeriesAxesAndLegendAreInTheDocument) {
   for (const std::string& r : elements(svg, "rect"))
     if (attribute(r, "class") == "plot-area") areas.push_back(r);
   ASSERT_EQ(areas.size(), 1u);
-  const double left = std::stod(attribute(areas[0], "x")), top = std::stod(attribute(areas[0], "y"));
+  const double left = std::stod(attribute(areas[0], "x")),
+               top = std::stod(attribute(areas[0], "y"));
   const double right = left + std::stod(attribute(areas[0], "width"));
   const double bottom = top + std::stod(attribute(areas[0], "height"));
   size_t expected[2] = {200, 199};

@@ -75,8 +75,8 @@ TEST(TrackRun, CorrectsAFastDriftAndRecordsEveryFrame) {
   // The last frame's correction undoes the drift: the corrected azimuth is the true one.
   const TrackFrameRecord& last = run.records().back();
   EXPECT_NEAR(
-      angleDiffDeg(toEuler(last.correctedR_VW).azimuthDeg, toEuler(last.trueR_VW).azimuthDeg),
-      0.0, 0.05);
+      angleDiffDeg(toEuler(last.correctedR_VW).azimuthDeg, toEuler(last.trueR_VW).azimuthDeg), 0.0,
+      0.05);
   EXPECT_GT(std::abs(last.uncorrectedAzimuthErrorDeg), 2.0);
 
   // Outputs: one row per frame and a plot with both lines.

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# The paper's Figure 8 experiment for one panorama and one configuration: a short recording
+# of the simulated run's first 60 s, a site authored from it (calibration from the opening
+# hold, theta_SV estimated from the recording, automatic landmarks), then the whole run on
+# the in-process simulator with the same seed, which begins exactly like the recording
+# (tests/core/simulator_prefix_test.cpp).
+#
+#   scripts/experiment.sh --panorama city --sensor fog --mode paper --minutes 40 --seed 1 \
+#       --out /tmp/exp [--build-dir build] [--initial-azimuth-deg 30]
+set -euo pipefail
+
+panorama="" sensor=fog mode=paper minutes=40 seed=1 out="" build=build azimuth=30
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --panorama) panorama=$2; shift 2 ;;
+    --sensor) sensor=$2; shift 2 ;;
+    --mode) mode=$2; shift 2 ;;
+    --minutes) minutes=$2; shift 2 ;;
+    --seed) seed=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    --build-dir) build=$2; shift 2 ;;
+    --initial-azimuth-deg) azimuth=$2; shift 2 ;;
+    *) echo "experiment.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+[[ -n "$panorama" && -n "$out" ]] || {
+  echo "usage: experiment.sh --panorama NAME|FILE --sensor fog|mems --mode paper|full" \
+       "--minutes M --seed S --out DIR" >&2
+  exit 2
+}
+root=$(cd "$(dirname "$0")/.." && pwd)
+[[ "$panorama" == */* || "$panorama" == *.* ]] || panorama="$root/.cache/data/$panorama.exr"
+[[ -f "$panorama" ]] || { echo "experiment.sh: panorama $panorama not found" >&2; exit 2; }
+bin="$build/app"
+for tool in vantage-sim vantage-site vantage-track; do
+  [[ -x "$bin/$tool" ]] || { echo "experiment.sh: $bin/$tool missing (build first)" >&2; exit 2; }
+done
+
+mkdir -p "$out"
+rec="$out/recording" site="$out/site.json" run="$out/run"
+# The simulator's options, the same for the recording and the long run.
+sim=(--panorama "$panorama" --sensor "$sensor" --seed "$seed" --initial-azimuth-deg "$azimuth")
+
+# 1. The first 60 s as a recording (MJPG frames).
+rm -rf "$rec"
+"$bin/vantage-sim" "${sim[@]}" --seconds 60 --frames avi --out "$rec" --quiet
+
+# 2-3. The site: camera from the recording, calibration at 1.5 s into the 3 s opening hold.
+rm -f "$site" "$site.bak"
+"$bin/vantage-site" new --out "$site" --camera-from "$rec" --name "$(basename "$panorama")"
+"$bin/vantage-site" calibrate "$site" --recording "$rec" --at-frame 45 \
+  --initial-azimuth-deg "$azimuth"
+
+# 4. theta_SV from the recording.
+if ! "$bin/vantage-site" --help 2>/dev/null | grep -q estimate-theta-sv; then
+  echo "experiment.sh: vantage-site estimate-theta-sv is missing (the calibration assistant" \
+       "is not in this build); cannot estimate theta_SV" >&2
+  exit 3
+fi
+"$bin/vantage-site" estimate-theta-sv "$site" --recording "$rec"
+
+# 5. Landmarks from the frames after the hold.
+"$bin/vantage-site" auto-landmarks "$site" --recording "$rec" --count 10 --from-frame 90
+
+# 6. The whole run on the simulator, same seed: its first 60 s are the recording's.
+"$bin/vantage-track" --site "$site" --simulate "${sim[@]}" --minutes "$minutes" \
+  --mode "$mode" --out "$run" --bench
+echo "experiment.sh: results in $run (summary.json, error.svg)"
