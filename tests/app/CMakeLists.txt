@@ -11,3 +11,8 @@ vantage_add_test(app vantage_trace vantage_trace_test.cpp)
 target_compile_definitions(test_app_vantage_trace PRIVATE
   VANTAGE_TRACE_EXE="$<TARGET_FILE:vantage-trace>")
 add_dependencies(test_app_vantage_trace vantage-trace)
+vantage_add_test(app vantage_track vantage_track_test.cpp)
+target_compile_definitions(test_app_vantage_track PRIVATE
+  VANTAGE_TRACK_EXE="$<TARGET_FILE:vantage-track>" VANTAGE_SITE_EXE="$<TARGET_FILE:vantage-site>"
+  VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>")
+add_dependencies(test_app_vantage_track vantage-track vantage-site vantage-sim)

@@ -20,6 +20,10 @@ vantage_add_test(core template_matcher template_matcher_test.cpp)
 vantage_add_test(core project_file project_file_test.cpp)
 vantage_add_test(core recovery_file recovery_file_test.cpp)
 vantage_add_test(core live_source live_source_test.cpp)
+vantage_add_test(core error_stats error_stats_test.cpp)
+vantage_add_test(core svg_plot svg_plot_test.cpp)
+vantage_add_test(core track_run track_run_test.cpp)
+vantage_add_test(core simulator_prefix simulator_prefix_test.cpp)
 
 # The core never sees a window: no GLFW, ImGui or OpenGL header anywhere under core/.
 add_test(NAME core/no_gui_includes
