@@ -11,6 +11,7 @@
 
 #include "core/calibration_assistant.h"
 #include "core/calibration_correspondences.h"
+#include "core/landmark_registration.h"
 #include "core/landmark_selector.h"
 #include "core/recording.h"
 #include "core/sensor_track.h"
@@ -70,6 +71,15 @@ Mat3 viewAtFrame(const Site& site, const Recording& rec, int64_t frame) {
     throw CliError("the site is not calibrated yet: run `vantage-site calibrate` first");
   const Quat q = *sensorAt(rec.sensor(), rec.frameTimesNs()[static_cast<size_t>(frame)]);
   return site.calibration.viewFromSensor(toMatrix(q));
+}
+
+// How fast the sensor turns around a frame (over +-50 ms).
+double turnRateDegPerS(const Recording& rec, int64_t frame) {
+  constexpr int64_t kHalfNs = 50'000'000;
+  const int64_t t = rec.frameTimesNs()[static_cast<size_t>(frame)];
+  const Quat a = *sensorAt(rec.sensor(), t - kHalfNs);
+  const Quat b = *sensorAt(rec.sensor(), t + kHalfNs);
+  return rotationAngleDeg(toMatrix(a), toMatrix(b)) / (2 * kHalfNs * 1e-9);
 }
 
 void printLandmark(const Landmark& lm) {
@@ -141,7 +151,8 @@ int main(int argc, char** argv) {
   cmdAdd->add_option("--label", label, "label");
 
   // auto-landmarks
-  int count = 10, everyFrames = 15;
+  int count = 10, everyFrames = 5;
+  double maxTurnDegPerS = 3.0;
   double seconds = 90.0;
   auto* cmdAuto = app.add_subcommand("auto-landmarks", "choose distinctive, well-spread landmarks");
   cmdAuto->add_option("site", site, "site file")->required();
@@ -150,6 +161,8 @@ int main(int argc, char** argv) {
   cmdAuto->add_option("--from-frame", frame, "first frame to look at (right after calibration)");
   cmdAuto->add_option("--seconds", seconds, "how much of the recording to look through")
       ->check(CLI::Range(0.1, 3600.0));
+  cmdAuto->add_option("--max-turn-deg-per-s", maxTurnDegPerS,
+                      "look only at frames where the head turns slower than this");
   cmdAuto->add_option("--every-frames", everyFrames, "look at one frame in this many")
       ->check(CLI::Range(1, 10000));
 
@@ -340,7 +353,7 @@ int main(int argc, char** argv) {
       LandmarkSelectorOptions options;
       options.count = count;
       options.capture = captureOptionsOf(s);
-      std::vector<LandmarkCandidate> candidates;
+      std::vector<LandmarkCandidate> candidates, helpers;
       FrameReader reader(rec);
       const int64_t t0 = rec.frameTimesNs()[static_cast<size_t>(frame)];
       int looked = 0;
@@ -349,21 +362,34 @@ int main(int argc, char** argv) {
         auto found =
             findLandmarkCandidates(reader.read(f), camera, viewAtFrame(s, rec, f), f, options);
         for (auto& c : found) c.landmark.captureTNs = rec.frameTimesNs()[static_cast<size_t>(f)];
-        candidates.insert(candidates.end(), std::make_move_iterator(found.begin()),
-                          std::make_move_iterator(found.end()));
+        // The sensor lags the image by its latency: a frame taken while turning would give
+        // its landmarks the lag's error, so only frames where the head is nearly still offer
+        // landmarks to keep; the others help register them.
+        std::vector<LandmarkCandidate>& into =
+            turnRateDegPerS(rec, f) > maxTurnDegPerS ? helpers : candidates;
+        into.insert(into.end(), std::make_move_iterator(found.begin()),
+                    std::make_move_iterator(found.end()));
         ++looked;
         std::fprintf(stderr, "\rlooking for landmarks: %d frames, %zu candidates", looked,
                      candidates.size());
       }
       std::fprintf(stderr, "\n");
       std::vector<LandmarkCandidate> chosen = chooseLandmarks(candidates, options, s.landmarks);
+      helpers.insert(helpers.end(), candidates.begin(), candidates.end());
       if (chosen.empty()) throw CliError("no usable landmark found in the frames looked at");
       int id = s.nextLandmarkId();
       for (LandmarkCandidate& c : chosen) {
         c.landmark.id = id++;
         c.landmark.label = "auto " + std::to_string(c.landmark.id);
-        doc.execute(commands::addLandmark(c.landmark));
       }
+      RegistrationReport reg;
+      const std::vector<Landmark> registered =
+          registerLandmarksInOrder(s, rec, chosen, helpers, frame, &reg);
+      std::printf(
+          "registered in time order: %d again at the corrected orientation, %d kept "
+          "as first captured, largest shift %.3f deg, %d helper landmarks\n",
+          reg.registered, reg.failed, reg.largestShiftDeg, reg.helpers);
+      for (const Landmark& lm : registered) doc.execute(commands::addLandmark(lm));
       std::printf("added %zu landmarks (of %zu candidates in %d frames)%s\n", chosen.size(),
                   candidates.size(), looked,
                   static_cast<int>(chosen.size()) < count ? ": fewer than asked" : "");

@@ -23,6 +23,8 @@ add_library(vantage_core STATIC
   head_motion.h
   landmark.cpp
   landmark.h
+  landmark_registration.cpp
+  landmark_registration.h
   landmark_selector.cpp
   landmark_selector.h
   live_source.cpp

@@ -10,6 +10,11 @@ namespace vantage {
 
 namespace {
 
+// What full mode assumes of offsets it knows nothing about: 1 deg (1 sigma) each, about
+// the tilt error of a good sensor.
+const Eigen::Matrix3d kUnknownCovarianceRad2 =
+    Eigen::Vector3d::Constant(degToRad(1.0) * degToRad(1.0)).asDiagonal();
+
 double median(std::vector<double> v) {
   const size_t mid = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + static_cast<long>(mid), v.end());
@@ -62,6 +67,9 @@ std::string TrackerOptions::check() const {
         << reacquireHalfRangePx;
   else if (!(match.minSimilarity > -1 && match.minSimilarity < 1))
     err << "minSimilarity must be in (-1, 1), got " << match.minSimilarity;
+  else if (!(azimuthWalkDegPerSqrtS > 0) || !(tiltWalkDegPerSqrtS > 0) || !(matchSigmaPx > 0) ||
+           !(innovationGateSigma > 0))
+    err << "the filter's walks, match sigma and gate must be positive";
   return err.str();
 }
 
@@ -73,10 +81,26 @@ Mat3 DriftCorrection::apply(const Mat3& R_VW_sensor) const {
 DriftCorrector::DriftCorrector(const CameraIntrinsics& camera, std::vector<Landmark> landmarks,
                                const TrackerOptions& options)
     : camera_(camera), landmarks_(std::move(landmarks)), options_(options) {
+  covarianceRad2_ = kUnknownCovarianceRad2;
+  rebuildTracked();
+}
+
+void DriftCorrector::rebuildTracked() {
+  tracked_.clear();
   for (const Landmark& lm : landmarks_) {
     if (!lm.enabled || lm.templ.empty()) continue;
     if (auto t = TangentFrame::of(lm.directionC0)) tracked_.push_back({&lm, *t});
   }
+}
+
+void DriftCorrector::addLandmark(const Landmark& landmark) {
+  landmarks_.push_back(landmark);
+  rebuildTracked();  // the vector may have moved
+}
+
+void DriftCorrector::setCorrection(const DriftCorrection& c) {
+  correction_ = c;
+  covarianceRad2_ = kUnknownCovarianceRad2;
 }
 
 bool DriftCorrector::observe(const Tracked& t, const cv::Mat& image, const Mat3& R_pred, bool wide,
@@ -117,6 +141,16 @@ FrameResult DriftCorrector::processFrame(int64_t tNs, const cv::Mat& image,
   r.before = correction_;
   const bool wide = options_.reacquire && lost();
   r.reacquiring = wide;
+  // The offsets wander between frames (the filter's prediction step).
+  if (lastTNs_ && tNs > *lastTNs_) {
+    const double dtS = static_cast<double>(tNs - *lastTNs_) * 1e-9;
+    const double az = degToRad(options_.azimuthWalkDegPerSqrtS);
+    const double tilt = degToRad(options_.tiltWalkDegPerSqrtS);
+    covarianceRad2_ += Eigen::Vector3d(tilt * tilt, tilt * tilt, az * az).asDiagonal() * dtS;
+    covarianceRad2_ = covarianceRad2_.cwiseMin(kUnknownCovarianceRad2(0, 0));
+  }
+  lastTNs_ = tNs;
+  if (wide) covarianceRad2_ = kUnknownCovarianceRad2;
   const Mat3 R_pred = correction_.apply(R_VW_sensor);  // step 1 of 3.4
   r.landmarks.reserve(tracked_.size());
   for (const Tracked& t : tracked_) {
@@ -206,27 +240,60 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
   auto model = [&](const Eigen::Vector3d& p) {
     return fromEuler(e.rollDeg + p(0), e.pitchDeg + p(1), e.azimuthDeg + p(2));
   };
-  // Roll is unobservable from landmarks at one spot: a weak prior on the previous value
-  // keeps the system well posed without biasing well-spread landmarks.
-  const Eigen::Vector3d prior(1e-4, 1e-8, 1e-8);
-  constexpr double kStepDeg = 1e-4;
-  for (int iter = 0; iter < 4; ++iter) {
-    const Mat3 R = model(x);
-    Eigen::Matrix3d JtJ = prior.asDiagonal();
-    Eigen::Vector3d Jtr = prior.cwiseProduct(degToRad(1.0) * (x - x0));
-    Mat3 dR[3];
+  auto jacobian = [&](const Eigen::Vector3d& p, Mat3 dR[3]) {
+    constexpr double kStepDeg = 1e-4;
+    const Mat3 R = model(p);
     for (int j = 0; j < 3; ++j) {
-      Eigen::Vector3d xp = x;
-      xp(j) += kStepDeg;
-      dR[j] = (model(xp) - R) / degToRad(kStepDeg);
+      Eigen::Vector3d pp = p;
+      pp(j) += kStepDeg;
+      dR[j] = (model(pp) - R) / degToRad(kStepDeg);
     }
+    return R;
+  };
+  // A match is a unit direction accurate to matchSigmaPx at the focal length.
+  const double sigmaRad = options_.matchSigmaPx / patchFocalPx(camera_.intrinsics());
+  const double weight = 1.0 / (sigmaRad * sigmaRad);
+  // Innovation gate against the prediction: a landmark far outside what the filter's
+  // uncertainty and the match accuracy allow is a mismatch, even when it is alone.
+  {
+    Mat3 dR[3];
+    const Mat3 R0 = jacobian(x0, dR);
+    std::vector<size_t> kept;
+    for (size_t k : use) {
+      const Vec3& dC0 = tracked_[idx[k]].tangent.d;
+      Eigen::Matrix3d J;
+      for (int j = 0; j < 3; ++j) J.col(j) = dR[j] * dC0;
+      const Eigen::Matrix3d S =
+          J * covarianceRad2_ * J.transpose() + Eigen::Matrix3d::Identity() * (sigmaRad * sigmaRad);
+      const Vec3 innovation = observedCam[k] - R0 * dC0;
+      const double gate = options_.innovationGateSigma;
+      if (wide || innovation.dot(S.ldlt().solve(innovation)) <= gate * gate) {
+        kept.push_back(k);
+      } else {
+        r.landmarks[idx[k]].used = false;
+      }
+    }
+    use = kept;
+    r.used = static_cast<int>(use.size());
+    if (r.used < options_.minReliable) return false;
+  }
+  // Gauss-Newton on the matches with the filter's prediction as prior: offsets the
+  // landmarks do not pin down (roll with landmarks close together, anything with one
+  // landmark) stay where the prediction has them.
+  const Eigen::Matrix3d priorInfo = covarianceRad2_.inverse();
+  Eigen::Matrix3d JtJ;
+  for (int iter = 0; iter < 4; ++iter) {
+    Mat3 dR[3];
+    const Mat3 R = jacobian(x, dR);
+    JtJ = priorInfo;
+    Eigen::Vector3d Jtr = priorInfo * (degToRad(1.0) * (x - x0));
     for (size_t k : use) {
       const Vec3& dC0 = tracked_[idx[k]].tangent.d;
       const Vec3 res = R * dC0 - observedCam[k];
-      Eigen::Matrix<double, 3, 3> J;
+      Eigen::Matrix3d J;
       for (int j = 0; j < 3; ++j) J.col(j) = dR[j] * dC0;
-      JtJ += J.transpose() * J;
-      Jtr += J.transpose() * res;
+      JtJ += weight * J.transpose() * J;
+      Jtr += weight * J.transpose() * res;
     }
     const Eigen::Vector3d deltaRad = -JtJ.ldlt().solve(Jtr);
     x += deltaRad * radToDeg(1.0);
@@ -235,6 +302,7 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
   const Eigen::Vector3d step = x - x0;
   if (!x.allFinite()) return false;
   if (!wide && step.cwiseAbs().maxCoeff() > options_.maxStepDeg) return false;
+  covarianceRad2_ = JtJ.inverse();
   correction_.rollDeg = x(0);
   correction_.pitchDeg = x(1);
   correction_.azimuthDeg = wrapDeg(x(2));

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,7 @@ struct TrackerOptions {
   int searchHalfHeightPx = 3;  // n: vertical search +-n
   MatchOptions match;          // SSD or ZNCC, and the similarity threshold
   CorrectionMode mode = CorrectionMode::kPaper;
-  int minReliable = 2;  // update only when at least this many landmarks are reliable
+  int minReliable = 1;  // update only when at least this many landmarks are reliable
   // Outlier rejection: a landmark whose azimuth correction is further than
   // max(outlierMadFactor * 1.4826 * MAD, outlierFloorDeg) from the median is dropped.
   double outlierMadFactor = 3.0;
@@ -34,6 +35,15 @@ struct TrackerOptions {
   int lostAfterFrames = 10;
   int reacquireHalfRangePx = 50;
   double reacquireAgreementDeg = 0.3;  // reliable wide matches must agree within this
+  // Full mode filters the offsets over time: between frames each may wander as a random
+  // walk of this many deg per sqrt(s) (the sensor's drift, scale-factor and tilt errors),
+  // and a match is taken as accurate to matchSigmaPx. A landmark whose innovation exceeds
+  // innovationGateSigma is dropped, so a single landmark can update without a mismatch
+  // pulling the view away.
+  double azimuthWalkDegPerSqrtS = 0.3;
+  double tiltWalkDegPerSqrtS = 0.1;
+  double matchSigmaPx = 0.3;
+  double innovationGateSigma = 6.0;
 
   // Empty when valid, else what is wrong.
   std::string check() const;
@@ -82,7 +92,10 @@ class DriftCorrector {
   FrameResult processFrame(int64_t tNs, const cv::Mat& image, const Mat3& R_VW_sensor);
 
   const DriftCorrection& correction() const { return correction_; }
-  void setCorrection(const DriftCorrection& c) { correction_ = c; }
+  // Tracks one more landmark from the next frame on (the correction is kept).
+  void addLandmark(const Landmark& landmark);
+  // Replaces the correction; full mode then treats it as unknown (its filter restarts).
+  void setCorrection(const DriftCorrection& c);
   const std::vector<Landmark>& landmarks() const { return landmarks_; }
   const TrackerOptions& options() const { return options_; }
   const PinholeCamera& camera() const { return camera_; }
@@ -95,6 +108,7 @@ class DriftCorrector {
   };
   bool observe(const Tracked& t, const cv::Mat& image, const Mat3& R_pred, bool wide,
                LandmarkObservation& obs);
+  void rebuildTracked();
   bool updatePaper(FrameResult& r, const Mat3& R_sensor, bool wide);
   bool updateFull(FrameResult& r, const Mat3& R_sensor, bool wide);
 
@@ -103,6 +117,10 @@ class DriftCorrector {
   std::vector<Tracked> tracked_;
   TrackerOptions options_;
   DriftCorrection correction_;
+  // Full mode: covariance of (roll, pitch, azimuth) offsets in rad^2, and when it was last
+  // propagated.
+  Eigen::Matrix3d covarianceRad2_;
+  std::optional<int64_t> lastTNs_;
   int framesWithoutUpdate_ = 0;
   cv::Mat target_;  // reused buffer
 };

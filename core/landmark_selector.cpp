@@ -64,37 +64,83 @@ std::vector<LandmarkCandidate> findLandmarkCandidates(const cv::Mat& frame,
   return out;
 }
 
+namespace {
+
+double angleBetweenDeg(const Vec3& a, const Vec3& b) {
+  return radToDeg(std::acos(std::clamp(a.dot(b), -1.0, 1.0)));
+}
+
+// How much a candidate is worth on its own: corner strengths span orders of magnitude, so
+// their logarithm is compared, less a little for elevations the head's pitching takes out
+// of view more often.
+double ownValue(const LandmarkCandidate& c) {
+  const double elevation = directionElevationDeg(c.landmark.directionC0) / 10.0;
+  return std::log(std::max(c.score, 1e-12)) - 0.5 * elevation * elevation;
+}
+
+}  // namespace
+
 std::vector<LandmarkCandidate> chooseLandmarks(std::vector<LandmarkCandidate> candidates,
                                                const LandmarkSelectorOptions& options,
                                                const std::vector<Landmark>& existing) {
   std::vector<Vec3> taken;
   for (const Landmark& lm : existing) taken.push_back(lm.directionC0.normalized());
-  // Spacing the landmarks would have if spread evenly around the horizon.
-  const double idealSpacingDeg = 360.0 / (options.count + static_cast<double>(existing.size()));
+  auto farFromTaken = [&](const Vec3& d) {
+    for (const Vec3& t : taken)
+      if (angleBetweenDeg(d, t) < options.minSeparationDeg) return false;
+    return true;
+  };
   std::vector<LandmarkCandidate> chosen;
+  auto take = [&](size_t i) {
+    taken.push_back(candidates[i].landmark.directionC0.normalized());
+    chosen.push_back(std::move(candidates[i]));
+    candidates.erase(candidates.begin() + static_cast<long>(i));
+  };
+  // Coverage first: the horizon cut into equal sectors, one per landmark in all, and the
+  // best candidate of every sector that has none yet, so that some landmark is in view
+  // wherever the operator looks.
+  const int sectors = options.count + static_cast<int>(existing.size());
+  const double sectorDeg = 360.0 / sectors;
+  auto sectorOf = [&](const Vec3& d) {
+    const double a = directionAzimuthDeg(d) + 180.0;  // [0, 360]
+    return std::min(sectors - 1, static_cast<int>(a / sectorDeg));
+  };
+  std::vector<bool> covered(static_cast<size_t>(sectors), false);
+  for (const Vec3& t : taken) covered[static_cast<size_t>(sectorOf(t))] = true;
+  for (int s = 0; s < sectors && static_cast<int>(chosen.size()) < options.count; ++s) {
+    if (covered[static_cast<size_t>(s)]) continue;
+    size_t best = candidates.size();
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      const Vec3 d = candidates[i].landmark.directionC0.normalized();
+      if (sectorOf(d) != s || !farFromTaken(d)) continue;
+      if (best == candidates.size() || ownValue(candidates[i]) > ownValue(candidates[best]))
+        best = i;
+    }
+    if (best == candidates.size()) continue;
+    covered[static_cast<size_t>(s)] = true;
+    take(best);
+  }
+  // Then, for sectors with nothing to offer, the best of the rest, favouring azimuths far
+  // from the landmarks already chosen.
   while (static_cast<int>(chosen.size()) < options.count && !candidates.empty()) {
     size_t best = candidates.size();
     double bestValue = 0.0;
     for (size_t i = 0; i < candidates.size(); ++i) {
       const Vec3 d = candidates[i].landmark.directionC0.normalized();
-      double nearestDeg = 180.0, nearestAzDeg = 180.0;
-      for (const Vec3& t : taken) {
-        nearestDeg = std::min(nearestDeg, radToDeg(std::acos(std::clamp(d.dot(t), -1.0, 1.0))));
+      if (!farFromTaken(d)) continue;
+      double nearestAzDeg = 180.0;
+      for (const Vec3& t : taken)
         nearestAzDeg = std::min(
             nearestAzDeg, std::abs(angleDiffDeg(directionAzimuthDeg(d), directionAzimuthDeg(t))));
-      }
-      if (nearestDeg < options.minSeparationDeg) continue;
-      const double spread = std::min(1.0, nearestAzDeg / idealSpacingDeg);
-      const double value = candidates[i].score * (0.05 + spread);
-      if (value > bestValue) {
+      const double value =
+          ownValue(candidates[i]) + std::log(0.05 + std::min(1.0, nearestAzDeg / sectorDeg));
+      if (best == candidates.size() || value > bestValue) {
         bestValue = value;
         best = i;
       }
     }
     if (best == candidates.size()) break;
-    taken.push_back(candidates[best].landmark.directionC0.normalized());
-    chosen.push_back(std::move(candidates[best]));
-    candidates.erase(candidates.begin() + static_cast<long>(best));
+    take(best);
   }
   return chosen;
 }

@@ -37,8 +37,10 @@ std::vector<LandmarkCandidate> findLandmarkCandidates(const cv::Mat& frame,
                                                       int64_t frameIndex,
                                                       const LandmarkSelectorOptions& options);
 
-// Greedy choice of options.count landmarks: each pick maximises score times a spread
-// factor that favours azimuths far from the landmarks already chosen (and `existing`).
+// The choice of options.count landmarks: the horizon is cut into as many equal azimuth
+// sectors as there will be landmarks (with `existing`), each empty sector gets its best
+// candidate (log score, less a little for high or low elevations), and what is left goes
+// greedily to the best candidates far in azimuth from those already chosen.
 std::vector<LandmarkCandidate> chooseLandmarks(std::vector<LandmarkCandidate> candidates,
                                                const LandmarkSelectorOptions& options,
                                                const std::vector<Landmark>& existing = {});

@@ -59,8 +59,8 @@ if ! "$bin/vantage-site" --help 2>/dev/null | grep -q estimate-theta-sv; then
 fi
 "$bin/vantage-site" estimate-theta-sv "$site" --recording "$rec"
 
-# 5. Landmarks from the frames after the hold.
-"$bin/vantage-site" auto-landmarks "$site" --recording "$rec" --count 10 --from-frame 90
+# 5. Landmarks from the hold on (the first ones are registered in the calibration view).
+"$bin/vantage-site" auto-landmarks "$site" --recording "$rec" --count 10 --from-frame 45
 
 # 6. The whole run on the simulator, same seed: its first 60 s are the recording's.
 "$bin/vantage-track" --site "$site" --simulate "${sim[@]}" --minutes "$minutes" \

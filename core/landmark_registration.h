@@ -1,0 +1,36 @@
+// Chained landmark registration. Landmarks chosen from frames all over a recording are
+// first captured at the sensor's orientation of their frame, with whatever the sensor had
+// drifted by then (the gyro's scale-factor error alone is 0.1 deg per 100 deg turned).
+// Registering them again in time order from the calibration on, with a DriftCorrector
+// tracking the landmarks registered so far, captures each one at the corrected orientation,
+// so that all of them agree with the calibration view rather than with the drift of their
+// moment. Between the chosen landmarks, helper landmarks (other candidates, never exported)
+// carry the chain wherever fewer than two registered landmarks are in view.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/landmark_selector.h"
+#include "core/recording.h"
+#include "core/site.h"
+
+namespace vantage {
+
+struct RegistrationReport {
+  int registered = 0;
+  int failed = 0;              // could not be captured again at the corrected orientation
+  int helpers = 0;             // helper landmarks registered to carry the chain
+  double largestShiftDeg = 0;  // largest change of a landmark's direction
+};
+
+// Re-captures `chosen` (candidates found in `recording` with frameIndex set) in frame order,
+// replaying frames from fromFrame with the site's calibration and its existing landmarks;
+// `helpers` are candidates the chain may borrow. Candidates that cannot be captured again
+// keep their first capture. Returns the landmarks in the order of `chosen`.
+std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording& recording,
+                                               const std::vector<LandmarkCandidate>& chosen,
+                                               const std::vector<LandmarkCandidate>& helpers,
+                                               int64_t fromFrame, RegistrationReport* report);
+
+}  // namespace vantage
