@@ -3,6 +3,8 @@
 add_library(vantage_core STATIC
   atomic_file.cpp
   atomic_file.h
+  authoring_session.cpp
+  authoring_session.h
   base64.cpp
   base64.h
   camera.cpp
@@ -15,13 +17,19 @@ add_library(vantage_core STATIC
   drift_corrector.h
   head_motion.cpp
   head_motion.h
+  head_pose_source.cpp
+  head_pose_source.h
   landmark.cpp
   landmark.h
   landmark_selector.cpp
   landmark_selector.h
   message_text.h
   panorama.cpp
+  project_source.cpp
+  project_source.h
   panorama.h
+  recent_files.cpp
+  recent_files.h
   recording.cpp
   recording.h
   registration_error.cpp
@@ -39,6 +47,8 @@ add_library(vantage_core STATIC
   sim_random.h
   simulator.cpp
   simulator.h
+  source_runner.cpp
+  source_runner.h
   site.h
   site_document.cpp
   site_document.h

@@ -28,6 +28,9 @@ struct SimulatorSettings {
   double durationS = 3600.0;
   double fps = 30.0;
   double initialAzimuthDeg = 0.0;  // where the head motion's opening hold looks
+  double holdS = 3.0;              // how long the scripted head holds R_VW^0
+  bool manualHead = false;         // the operator turns the head instead of the script
+  double tiltErrorDeg = -1.0;      // the sensor's pitch/roll error bound; < 0: the profile's
 };
 
 struct SourceSettings {

@@ -975,6 +975,22 @@ class RecordingSource : public Source {
     return true;
   }
 
+  bool seek(int64_t index) override {
+    if (index < 0 || index >= rec_.frameCount()) return false;
+    next_ = index;
+    // Step `index` holds the samples after frame index - 1 (step 0: from the start).
+    const std::vector<SensorSample>& sensor = rec_.sensor();
+    sensorPos_ = 0;
+    if (index > 0) {
+      const int64_t after = rec_.frameTimesNs()[static_cast<size_t>(index - 1)];
+      sensorPos_ = static_cast<size_t>(
+          std::upper_bound(sensor.begin(), sensor.end(), after,
+                           [](int64_t t, const SensorSample& s) { return t < s.tNs; }) -
+          sensor.begin());
+    }
+    return true;
+  }
+
  private:
   Recording rec_;
   FrameReader frames_;

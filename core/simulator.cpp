@@ -103,9 +103,8 @@ Simulator::Simulator(const SimulatorOptions& options)
   // One second of motion beyond the last frame, for the sensor's samples after it.
   head_ = std::make_shared<const HeadMotion>(options_.head, deriveSeed(options_.seed, kHeadStream),
                                              options_.durationS + 1.0);
-  sensor_ =
-      std::make_unique<SimulatedSensor>(options_.sensor, deriveSeed(options_.seed, kSensorStream),
-                                        [head = head_](int64_t tNs) { return head->R_VW(tNs); });
+  headPose_ = options_.headPose ? options_.headPose : std::make_shared<ScriptedHeadPose>(head_);
+  sensor_ = makeSensor();
 
   const int w = options_.camera.width, h = options_.camera.height;
   if (options_.imageNoiseSigma > 0) {
@@ -145,6 +144,26 @@ Simulator::Simulator(const SimulatorOptions& options)
 }
 
 Simulator::~Simulator() = default;
+
+std::unique_ptr<SimulatedSensor> Simulator::makeSensor() const {
+  return std::make_unique<SimulatedSensor>(
+      options_.sensor, deriveSeed(options_.seed, kSensorStream),
+      [pose = headPose_](int64_t tNs) { return pose->R_VW(tNs); });
+}
+
+bool Simulator::seek(int64_t index) {
+  if (index < 0 || index >= frameCount_) return false;
+  if (index < frameIndex_) {
+    sensor_ = makeSensor();
+    frameIndex_ = 0;
+  }
+  if (index > 0 && index > frameIndex_) {
+    std::vector<SensorSample> skipped;
+    sensor_->generateUntil(frameTNs(index - 1), skipped);
+  }
+  frameIndex_ = index;
+  return true;
+}
 
 const Mat3& Simulator::R_VS() const { return sensor_->R_VS(); }
 double Simulator::thetaTWDeg() const { return sensor_->thetaTWDeg(); }
@@ -226,7 +245,7 @@ bool Simulator::next(SourceStep& step) {
   const auto start = std::chrono::steady_clock::now();
   const int64_t tNs = frameTNs(frameIndex_);
   const double tS = static_cast<double>(tNs) * 1e-9;
-  const Mat3 R_VW = head_->R_VW(tNs);
+  const Mat3 R_VW = headPose_->R_VW(tNs);
 
   step.frameIndex = frameIndex_;
   step.frameTNs = tNs;

@@ -12,6 +12,7 @@
 
 #include "core/camera.h"
 #include "core/head_motion.h"
+#include "core/head_pose_source.h"
 #include "core/panorama.h"
 #include "core/recording.h"
 #include "core/sensor_model.h"
@@ -29,6 +30,9 @@ struct SimulatorOptions {
   double durationS = 60.0;  // frames at t = i / fps for i in [0, round(durationS * fps))
   SensorModelOptions sensor = sensorProfile("fog");
   HeadMotionOptions head;
+  // When set, this drives the head (e.g. a ManualHeadPose the operator turns) instead of
+  // the scripted motion planned from `head`; the sensor model follows it either way.
+  std::shared_ptr<const HeadPoseSource> headPose;
   uint64_t seed = 1;
 
   double imageNoiseSigma = 2.0;  // Gaussian image noise, grey levels (0: none)
@@ -66,17 +70,23 @@ class Simulator : public Source {
   // sensor samples stamped in (t_{i-1}, t_i] (step 0: those at t <= 0) and the truth at t_i.
   // step.image is reused when the caller holds no other reference to it.
   bool next(SourceStep& step) override;
+  // The next step will be frame `index` (its sensor samples those after frame index - 1).
+  // The sensor is replayed from the start when going back, so a seek gives the same
+  // samples as stepping there.
+  bool seek(int64_t index) override;
 
   const SimulatorOptions& options() const { return options_; }
   const Panorama& panorama() const { return *panorama_; }
+  // The scripted motion (planned even when options.headPose drives the head instead).
   const HeadMotion& headMotion() const { return *head_; }
+  const HeadPoseSource& headPose() const { return *headPose_; }
   // The true mounting R_VS and reference azimuth thetaTW of the simulated sensor.
   const Mat3& R_VS() const;
   double thetaTWDeg() const;
   // thetaSV of the true mounting: what the operator must find by hand (paper 5.2).
   double thetaSVDeg() const;
   // The true orientation at any time.
-  Mat3 trueR_VW(int64_t tNs) const { return head_->R_VW(tNs); }
+  Mat3 trueR_VW(int64_t tNs) const { return headPose_->R_VW(tNs); }
   int64_t frameTNs(int64_t index) const;
 
   // What a recording of this run records about its making, and the whole meta.json.
@@ -92,11 +102,13 @@ class Simulator : public Source {
   void drawOccluders(double tS, const Mat3& R_VW, cv::Mat& image) const;
   double gainAt(double tS) const;
   void addNoise(cv::Mat& image);
+  std::unique_ptr<SimulatedSensor> makeSensor() const;
 
   SimulatorOptions options_;
   std::shared_ptr<const Panorama> panorama_;
   std::unique_ptr<PanoramaCamera> renderer_;
   std::shared_ptr<const HeadMotion> head_;
+  std::shared_ptr<const HeadPoseSource> headPose_;
   std::unique_ptr<SimulatedSensor> sensor_;
   int64_t frameCount_ = 0;
   int64_t frameIndex_ = 0;

@@ -70,6 +70,8 @@ std::unique_ptr<SiteCommand> setMatcher(const SiteMatcher& matcher);
 std::unique_ptr<SiteCommand> setSiteInfo(std::string name, std::string notes);
 std::unique_ptr<SiteCommand> setCamera(const CameraIntrinsics& camera);
 std::unique_ptr<SiteCommand> setModels(std::vector<ModelRef> models);
+// Replaces the whole site, e.g. with the unsaved work found in a recovery file.
+std::unique_ptr<SiteCommand> replaceSite(Site site, std::string description);
 
 }  // namespace commands
 

@@ -42,6 +42,9 @@ class Source {
   // Fills the next step; false at the end of the stream. Bad data from outside throws a
   // typed error naming what and where (e.g. RecordingError).
   virtual bool next(SourceStep& step) = 0;
+  // Makes the next step frame `index`, when the source can jump (recordings, the
+  // simulator); false when it cannot or the index is outside [0, frameCount()).
+  virtual bool seek(int64_t /*index*/) { return false; }
 };
 
 }  // namespace vantage
