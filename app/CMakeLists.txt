@@ -7,3 +7,12 @@ add_executable(vantage-sim vantage_sim.cpp)
 target_link_libraries(vantage-sim PRIVATE vantage_core vantage_warnings CLI11::CLI11)
 add_executable(vantage-site vantage_site.cpp)
 target_link_libraries(vantage-site PRIVATE vantage_core vantage_warnings CLI11::CLI11)
+
+# The authoring tool (a window: GLFW, OpenGL 3.3 core, Dear ImGui).
+if(VANTAGE_BUILD_GUI)
+  add_executable(vantage vantage.cpp)
+  # The backends first, so their objects win over those inside libimgui.a.
+  target_link_libraries(vantage PRIVATE imgui_backends vantage_ui_gl vantage_ui vantage_core
+                        vantage_warnings CLI11::CLI11)
+  target_compile_definitions(vantage PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -168,6 +168,7 @@ class AuthoringSession {
   // the next observation; false when none is near.
   bool pickVertex(const Vec2& pixel, double radiusPx = 12.0);
   std::optional<int> pickedVertex() const { return pickedVertex_; }
+  void clearPickedVertex() { pickedVertex_.reset(); }
   // Records where the picked vertex (or, with no vertex picked, the current landmark
   // point) is seen at `pixel` in the shown frame, with the sensor at that frame.
   bool addObservation(const Vec2& pixel);

@@ -16,7 +16,25 @@ target_include_directories(imgui_backends SYSTEM PUBLIC /usr/include/imgui/backe
                            ${IMGUI_BACKEND_DIR})
 target_link_libraries(imgui_backends PUBLIC PkgConfig::IMGUI glfw OpenGL::GL ${CMAKE_DL_LIBS})
 
-# The UI layer: ImGui/OpenGL views over vantage_core. Its views arrive with the
-# authoring tool; until then it carries the layer's dependencies.
-add_library(vantage_ui INTERFACE)
-target_link_libraries(vantage_ui INTERFACE vantage_core imgui_backends)
+# The views: ImGui only (they run headless in tests/ui), over vantage_core.
+add_library(vantage_ui STATIC
+  assistant_panel.cpp
+  calibration_panel.cpp
+  help_window.cpp
+  image_view.cpp
+  image_view.h
+  keys.h
+  main_menu.cpp
+  panels.h
+  shortcuts.h
+  source_panel.cpp
+  status_bar.cpp
+  view_state.h
+  vantage_ui.cpp
+  vantage_ui.h
+)
+target_link_libraries(vantage_ui PUBLIC vantage_core PkgConfig::IMGUI PRIVATE vantage_warnings)
+
+# The one GL user: the frame texture, for the window.
+add_library(vantage_ui_gl STATIC frame_texture.cpp frame_texture.h)
+target_link_libraries(vantage_ui_gl PUBLIC vantage_ui imgui_backends PRIVATE vantage_warnings)

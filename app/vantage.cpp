@@ -1,0 +1,208 @@
+// vantage: the authoring tool. A window over the core's AuthoringSession; everything it
+// shows and edits is in core/ (authoring_session.h) and ui/ (the views).
+//
+//   vantage [FILE]                      open a project or site file (default: the demo)
+//   vantage --screenshot F --frames N   render N frames once the source runs, save F, exit
+//   vantage --bench-frames N            print the frame time median and p99 over N frames
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+
+#define GL_GLEXT_PROTOTYPES
+#include <GL/glcorearb.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "core/authoring_session.h"
+#include "ui/frame_texture.h"
+#include "ui/vantage_ui.h"
+
+namespace {
+
+using vantage::AuthoringSession;
+
+double nowS() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+// The demo project: next to the working directory, else in the source tree built from.
+std::string demoProject() {
+  const std::string relative = "projects/demo/project.json";
+  if (std::filesystem::exists(relative)) return relative;
+  return std::string(VANTAGE_SOURCE_DIR) + "/" + relative;
+}
+
+bool saveScreenshot(int width, int height, const std::string& path) {
+  std::vector<unsigned char> rgba(static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
+  glReadBuffer(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  cv::Mat image(height, width, CV_8UC4, rgba.data()), bgr;
+  cv::cvtColor(image, bgr, cv::COLOR_RGBA2BGR);
+  cv::flip(bgr, bgr, 0);  // GL rows go bottom-up
+  return cv::imwrite(path, bgr);
+}
+
+AuthoringSession* sessionOf(GLFWwindow* w) {
+  return static_cast<AuthoringSession*>(glfwGetWindowUserPointer(w));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vantage: the Vantage authoring tool (site calibration with a wireframe overlay)"};
+  std::string file, screenshot, readyFile;
+  int frames = 60, benchFrames = 0;
+  app.add_option("file", file, "project (project.json) or site file; default: the demo project");
+  app.add_option("--screenshot", screenshot, "save the window as PNG after --frames frames, exit");
+  app.add_option("--frames", frames, "frames to render before the screenshot")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--bench-frames", benchFrames, "time this many frames, print median and p99")
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--ready-file", readyFile,
+                 "write this file once the first source frame is shown (for scripted runs)");
+  CLI11_PARSE(app, argc, argv);
+  const bool scripted = !screenshot.empty() || benchFrames > 0;
+
+  glfwSetErrorCallback([](int code, const char* what) {
+    std::fprintf(stderr, "vantage: GLFW error %d: %s\n", code, what);
+  });
+  if (!glfwInit()) {
+    std::fprintf(stderr,
+                 "vantage: cannot start the window system (no display? DISPLAY=%s). Run it "
+                 "under X11, or headless with xvfb-run -a -s \"-screen 0 1280x800x24\".\n",
+                 std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "(unset)");
+    return 2;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GL_TRUE);
+  GLFWwindow* window = glfwCreateWindow(1280, 800, "Vantage", nullptr, nullptr);
+  if (!window) {
+    std::fprintf(stderr, "vantage: cannot open a window with OpenGL 3.3 core (no display?)\n");
+    glfwTerminate();
+    return 2;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(benchFrames > 0 ? 0 : 1);
+
+  AuthoringSession session;
+  glfwSetWindowUserPointer(window, &session);
+  // Own callbacks first, so that ImGui's backend chains to them (platform notes).
+  glfwSetDropCallback(window, [](GLFWwindow* w, int count, const char** paths) {
+    if (count > 0) sessionOf(w)->requestOpen(paths[0]);
+  });
+  glfwSetWindowCloseCallback(window, [](GLFWwindow* w) {
+    glfwSetWindowShouldClose(w, GLFW_FALSE);  // asked first when there is unsaved work
+    sessionOf(w)->requestQuit();
+  });
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // the layout is fixed; scripted clicks rely on it
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+
+  try {
+    session.open(file.empty() ? demoProject() : file);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vantage: %s\n", e.what());
+    if (scripted) return 1;
+    session.report(e.what());
+  }
+
+  vantage::ui::VantageUi ui;
+  vantage::ui::FrameTexture texture;
+  uint64_t uploaded = 0;
+  std::string title;
+  int framesShown = 0;  // since the first source frame
+  std::vector<double> frameMs;
+  const double startS = nowS();
+  int exitCode = 0;
+  bool readyWritten = false;
+
+  while (!session.quitApproved()) {
+    const auto frameStart = std::chrono::steady_clock::now();
+    glfwPollEvents();
+    session.update(nowS());
+    if (session.hasFrame() && session.frameSerial() != uploaded) {
+      texture.upload(session.frameImage());
+      uploaded = session.frameSerial();
+    }
+    if (session.title() != title) {
+      title = session.title();
+      glfwSetWindowTitle(window, title.c_str());
+    }
+
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    ui.draw(session, texture.id());
+    ImGui::Render();
+    int w = 0, h = 0;
+    glfwGetFramebufferSize(window, &w, &h);
+    glViewport(0, 0, w, h);
+    glClearColor(0.08f, 0.08f, 0.09f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+
+    if (session.hasFrame()) {
+      ++framesShown;
+      if (!readyWritten && !readyFile.empty()) {
+        std::ofstream(readyFile) << session.frameIndex() << "\n";
+        readyWritten = true;
+      }
+    }
+    if (!screenshot.empty() && framesShown >= frames) {
+      if (!saveScreenshot(w, h, screenshot)) {
+        std::fprintf(stderr, "vantage: cannot write %s\n", screenshot.c_str());
+        exitCode = 1;
+      } else {
+        std::printf("vantage: saved %s (%d x %d)\n", screenshot.c_str(), w, h);
+      }
+      break;
+    }
+    glfwSwapBuffers(window);
+    if (benchFrames > 0 && session.hasFrame()) {
+      frameMs.push_back(std::chrono::duration<double, std::milli>(
+                            std::chrono::steady_clock::now() - frameStart)
+                            .count());
+      if (static_cast<int>(frameMs.size()) >= benchFrames) break;
+    }
+    if (scripted && !session.hasFrame() && nowS() - startS > 60.0) {
+      std::fprintf(stderr, "vantage: the source gave no frame in 60 s: %s\n",
+                   session.sourceError().c_str());
+      exitCode = 1;
+      break;
+    }
+  }
+
+  if (benchFrames > 0 && !frameMs.empty()) {
+    std::sort(frameMs.begin(), frameMs.end());
+    const double median = frameMs[frameMs.size() / 2];
+    const double p99 = frameMs[std::min(frameMs.size() - 1, frameMs.size() * 99 / 100)];
+    std::printf("vantage: %zu frames at %d x %d: frame time median %.2f ms, p99 %.2f ms\n",
+                frameMs.size(), 1280, 800, median, p99);
+  }
+
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return exitCode;
+}

@@ -1,0 +1,93 @@
+#include <cmath>
+
+#include "ui/panels.h"
+
+namespace vantage::ui {
+
+namespace {
+
+void eulerRow(const char* label, const Mat3& R) {
+  const EulerZXY e = toEuler(R);
+  ImGui::Text("%-12s roll %8.3f  pitch %8.3f  az %8.3f", label, e.rollDeg, e.pitchDeg,
+              e.azimuthDeg);
+}
+
+}  // namespace
+
+void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
+  ImGui::SetNextWindowPos(pos, ImGuiCond_Always);
+  ImGui::SetNextWindowSize(size, ImGuiCond_Always);
+  ImGui::Begin("Calibration", nullptr, ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove |
+                                           ImGuiWindowFlags_NoCollapse);
+  if (!session.isOpen()) {
+    ImGui::TextUnformatted("No project open.");
+    ImGui::End();
+    return;
+  }
+  const Site& site = session.site();
+  const bool aligning = session.stage() == WorkflowStage::kAligning;
+  ImGui::TextColored(aligning ? ImVec4(1, 0.8f, 0.2f, 1) : ImVec4(0.4f, 1, 0.4f, 1), "%s",
+                     aligning ? "1. Align: turn until the wireframe matches, press Space"
+                              : "2. Tune theta_SV: Left/Right (Shift: fine)");
+
+  double thetaVW0 = session.thetaVW0Deg();
+  ImGui::BeginDisabled(!aligning);
+  ImGui::SetNextItemWidth(140);
+  if (ImGui::InputDouble("theta_VW^0 (deg)", &thetaVW0, 1.0, 10.0, "%.2f"))
+    session.setThetaVW0Deg(thetaVW0);
+  ImGui::TextDisabled("click a cue on the image to centre it");
+  if (ImGui::Button("Capture R_ST^0  [Space]")) session.capture();
+  ImGui::EndDisabled();
+  if (!aligning) {
+    ImGui::SameLine();
+    if (ImGui::Button("Realign [R]")) session.realign();
+  }
+  if (const auto& c = session.lastCapture()) {
+    if (c->ok)
+      ImGui::Text("captured %d samples, spread %.4f deg", c->average.count, c->average.spreadDeg);
+    else
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "capture failed: %s", c->why.c_str());
+  }
+
+  ImGui::Separator();
+  const SensorCalibration& cal = site.calibration;
+  if (!site.calibrationInfo.calibrated) {
+    ImGui::TextUnformatted("not calibrated");
+  } else {
+    ImGui::Text("theta_VW^0 %9.3f deg", cal.thetaVW0Deg);
+    ImGui::Text("phi_SV     %9.3f deg   (eq. 8)", cal.phiSVDeg);
+    ImGui::Text("psi_SV     %9.3f deg   (eq. 9)", cal.psiSVDeg);
+    ImGui::Text("theta_SV   %9.3f deg", cal.thetaSVDeg);
+    ImGui::Text("theta_TW   %9.3f deg   (eq. 11)", cal.thetaTWDeg);
+    double thetaSV = cal.thetaSVDeg;
+    ImGui::SetNextItemWidth(-1);
+    // Drag (0.01 deg per px) or Ctrl+click to type; each change is a merged theta_SV step.
+    if (ImGui::DragScalar("##thetaSV", ImGuiDataType_Double, &thetaSV, 0.01f, nullptr, nullptr,
+                          "theta_SV %.3f deg"))
+      session.setThetaSV(thetaSV);
+    if (ImGui::Button("-0.1")) session.nudgeThetaSV(-0.1);
+    ImGui::SameLine();
+    if (ImGui::Button("-0.01")) session.nudgeThetaSV(-0.01);
+    ImGui::SameLine();
+    if (ImGui::Button("+0.01")) session.nudgeThetaSV(0.01);
+    ImGui::SameLine();
+    if (ImGui::Button("+0.1")) session.nudgeThetaSV(0.1);
+    ImGui::TextWrapped("method: %s", site.calibrationInfo.method.c_str());
+  }
+
+  if (const auto truth = session.simulatorTruth()) {
+    ImGui::Separator();
+    const EulerZXY m = toEuler(truth->R_VS.transpose());
+    ImGui::TextDisabled("simulator truth: phi_SV %.3f psi_SV %.3f theta_SV %.3f theta_TW %.3f",
+                        m.rollDeg, m.pitchDeg, m.azimuthDeg, truth->thetaTWDeg);
+    if (const auto R = session.calibratedR_VW(); R && session.frameTruthR_VW())
+      ImGui::TextDisabled("overlay error vs truth %.3f deg",
+                          rotationAngleDeg(*R, *session.frameTruthR_VW()));
+  }
+  ImGui::Separator();
+  if (const auto R_ST = session.sensorAtFrame()) eulerRow("sensor R_ST", *R_ST);
+  eulerRow("overlay R_VW", session.overlayR_VW());
+  ImGui::End();
+}
+
+}  // namespace vantage::ui

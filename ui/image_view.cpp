@@ -1,0 +1,170 @@
+#include "ui/image_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace vantage::ui {
+
+namespace {
+
+ImVec2 toScreen(const Vec2& px, ImVec2 imageMin, float scale) {
+  // Pixel centres at integers: pixel (0, 0) covers [-0.5, 0.5)^2.
+  return ImVec2(imageMin.x + (static_cast<float>(px.x()) + 0.5f) * scale,
+                imageMin.y + (static_cast<float>(px.y()) + 0.5f) * scale);
+}
+
+Vec2 toPixel(ImVec2 screen, ImVec2 imageMin, float scale) {
+  return Vec2((screen.x - imageMin.x) / scale - 0.5, (screen.y - imageMin.y) / scale - 0.5);
+}
+
+void drawPolylines(ImDrawList* dl, const std::vector<Polyline2>& lines, ImVec2 imageMin,
+                   float scale, ImU32 colour, float thickness) {
+  std::vector<ImVec2> pts;
+  for (const Polyline2& line : lines) {
+    pts.clear();
+    for (const Vec2& p : line.pointsPx) pts.push_back(toScreen(p, imageMin, scale));
+    if (pts.size() >= 2)
+      dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), colour, ImDrawFlags_None,
+                      thickness);
+  }
+}
+
+}  // namespace
+
+void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& view,
+                     ImVec2 pos, ImVec2 size) {
+  ImGui::SetNextWindowPos(pos, ImGuiCond_Always);
+  ImGui::SetNextWindowSize(size, ImGuiCond_Always);
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+  const ImGuiWindowFlags flags = ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoResize |
+                                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoScrollbar |
+                                 ImGuiWindowFlags_NoScrollWithMouse |
+                                 ImGuiWindowFlags_NoBringToFrontOnFocus;
+  ImGui::Begin("Image", nullptr, flags);
+  ImGui::PopStyleVar();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  ImGui::InvisibleButton("image-area", ImVec2(std::max(avail.x, 1.0f), std::max(avail.y, 1.0f)),
+                         ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                             ImGuiButtonFlags_MouseButtonMiddle);
+  const bool hovered = ImGui::IsItemHovered();
+  dl->AddRectFilled(origin, ImVec2(origin.x + avail.x, origin.y + avail.y), IM_COL32(24, 24, 28, 255));
+
+  if (!session.isOpen()) {
+    ImGui::End();
+    return;
+  }
+  const CameraIntrinsics& cam = session.site().camera;
+  const float fit = std::min(avail.x / static_cast<float>(cam.width),
+                             avail.y / static_cast<float>(cam.height));
+  ImGuiIO& io = ImGui::GetIO();
+
+  // Zoom about the cursor: the image point under it stays put.
+  if (hovered && io.MouseWheel != 0.0f) {
+    const float oldScale = fit * view.zoom;
+    const float newZoom = std::clamp(view.zoom * std::pow(1.2f, io.MouseWheel), 0.25f, 32.0f);
+    const ImVec2 centre(origin.x + avail.x * 0.5f + view.panPx.x,
+                        origin.y + avail.y * 0.5f + view.panPx.y);
+    const float k = newZoom * fit / oldScale;
+    view.panPx.x += (io.MousePos.x - centre.x) * (1.0f - k);
+    view.panPx.y += (io.MousePos.y - centre.y) * (1.0f - k);
+    view.zoom = newZoom;
+  }
+  const bool altDrag = io.KeyAlt && ImGui::IsMouseDragging(ImGuiMouseButton_Left);
+  if (ImGui::IsItemActive() && (ImGui::IsMouseDragging(ImGuiMouseButton_Middle) || altDrag)) {
+    view.panPx.x += io.MouseDelta.x;
+    view.panPx.y += io.MouseDelta.y;
+  }
+  // Right drag turns the simulated head (manual mode): the scene follows the mouse.
+  if (ImGui::IsItemActive() && ImGui::IsMouseDragging(ImGuiMouseButton_Right)) {
+    const double degPerPx = cam.hfovDeg() / (static_cast<double>(cam.width) * fit * view.zoom);
+    session.turnHead(-io.MouseDelta.x * degPerPx, io.MouseDelta.y * degPerPx);
+  }
+
+  const float scale = fit * view.zoom;
+  const ImVec2 imageSize(static_cast<float>(cam.width) * scale, static_cast<float>(cam.height) * scale);
+  const ImVec2 imageMin(origin.x + (avail.x - imageSize.x) * 0.5f + view.panPx.x,
+                        origin.y + (avail.y - imageSize.y) * 0.5f + view.panPx.y);
+  const ImVec2 imageMax(imageMin.x + imageSize.x, imageMin.y + imageSize.y);
+  dl->PushClipRect(origin, ImVec2(origin.x + avail.x, origin.y + avail.y), true);
+  if (texture != nullptr && session.hasFrame())
+    dl->AddImage(texture, imageMin, imageMax);
+  else
+    dl->AddText(ImVec2(origin.x + 12, origin.y + 12), IM_COL32(200, 200, 200, 255),
+                session.sourceError().empty() ? "waiting for the source..."
+                                              : session.sourceError().c_str());
+  dl->AddRect(imageMin, imageMax, IM_COL32(90, 90, 90, 255));
+
+  if (view.overlay.visible)
+    drawPolylines(dl, session.overlayPolylines(), imageMin, scale, overlayColour(view.overlay),
+                  view.overlay.thicknessPx);
+
+  // The image centre while aligning: the cue clicked is brought here.
+  if (session.stage() == WorkflowStage::kAligning) {
+    const ImVec2 c = toScreen(Vec2(cam.cx, cam.cy), imageMin, scale);
+    dl->AddLine(ImVec2(c.x - 10, c.y), ImVec2(c.x + 10, c.y), IM_COL32(255, 255, 0, 200));
+    dl->AddLine(ImVec2(c.x, c.y - 10), ImVec2(c.x, c.y + 10), IM_COL32(255, 255, 0, 200));
+  }
+  // The assistant's observations in this session, and the vertex picked.
+  for (const CalibrationObservation& o : session.observations()) {
+    const ImVec2 p = toScreen(o.pixel, imageMin, scale);
+    dl->AddCircle(p, 4.0f, o.directionW ? IM_COL32(0, 255, 255, 220) : IM_COL32(255, 200, 0, 220));
+  }
+  if (session.pickedVertex()) {
+    const PinholeCamera pin(cam);
+    const WireframeVertex& v = session.vertices()[static_cast<size_t>(*session.pickedVertex())];
+    const Projection p = pin.project(session.overlayR_VW() * (v.pointW - session.site().viewpointW));
+    if (p.status != ProjectionStatus::kBehindCamera)
+      dl->AddCircle(toScreen(p.pixel, imageMin, scale), 7.0f, IM_COL32(0, 255, 255, 255), 0, 2.0f);
+  }
+  dl->PopClipRect();
+
+  if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left) && !io.KeyAlt) {
+    const Vec2 px = toPixel(io.MousePos, imageMin, scale);
+    if (session.stage() == WorkflowStage::kAligning) {
+      session.centreCueAt(px);
+    } else if (io.KeyShift || session.pickedVertex() || !session.pickVertex(px)) {
+      if (io.KeyShift) session.clearPickedVertex();  // a landmark, not a vertex
+      session.addObservation(px);
+    }
+  }
+  if (hovered && view.loupe) drawLoupe(session, texture, view, imageMin, scale, io.MousePos);
+  if (hovered) {
+    const Vec2 px = toPixel(io.MousePos, imageMin, scale);
+    ImGui::SetCursorScreenPos(ImVec2(origin.x + 8, origin.y + avail.y - 22));
+    ImGui::Text("px %.1f, %.1f   zoom %.2fx", px.x(), px.y(), view.zoom * fit);
+  }
+  ImGui::End();
+}
+
+void ImageView::drawLoupe(AuthoringSession& session, ImTextureID texture, const ViewState& view,
+                          ImVec2 imageMin, float scale, ImVec2 mouse) const {
+  const CameraIntrinsics& cam = session.site().camera;
+  constexpr float kSide = 180.0f;
+  const float mag = scale * view.loupeMagnification;  // screen px per image px in the loupe
+  const Vec2 centrePx = toPixel(mouse, imageMin, scale);
+  const ImVec2 boxMin(mouse.x + 24, mouse.y + 24);
+  const ImVec2 boxMax(boxMin.x + kSide, boxMin.y + kSide);
+  // The loupe's own mapping: the pixel under the cursor at its centre.
+  const ImVec2 loupeImageMin(boxMin.x + kSide * 0.5f - (static_cast<float>(centrePx.x()) + 0.5f) * mag,
+                             boxMin.y + kSide * 0.5f - (static_cast<float>(centrePx.y()) + 0.5f) * mag);
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  dl->PushClipRect(boxMin, boxMax, false);
+  dl->AddRectFilled(boxMin, boxMax, IM_COL32(0, 0, 0, 255));
+  if (texture != nullptr && session.hasFrame())
+    dl->AddImage(texture, loupeImageMin,
+                 ImVec2(loupeImageMin.x + static_cast<float>(cam.width) * mag,
+                        loupeImageMin.y + static_cast<float>(cam.height) * mag));
+  if (view.overlay.visible)
+    drawPolylines(dl, session.overlayPolylines(), loupeImageMin, mag, overlayColour(view.overlay),
+                  view.overlay.thicknessPx);
+  const ImVec2 c(boxMin.x + kSide * 0.5f, boxMin.y + kSide * 0.5f);
+  dl->AddLine(ImVec2(c.x - 8, c.y), ImVec2(c.x + 8, c.y), IM_COL32(255, 255, 0, 255));
+  dl->AddLine(ImVec2(c.x, c.y - 8), ImVec2(c.x, c.y + 8), IM_COL32(255, 255, 0, 255));
+  dl->AddRect(boxMin, boxMax, IM_COL32(220, 220, 220, 255));
+  dl->PopClipRect();
+}
+
+}  // namespace vantage::ui

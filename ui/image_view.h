@@ -1,0 +1,24 @@
+// The image view: the current frame, zoomed (wheel at the cursor) and panned (middle
+// drag), the wireframe overlay, a loupe, and the clicks of the calibration workflow (a
+// cue to centre while aligning, correspondences for the assistant while tuning).
+#pragma once
+
+#include <imgui.h>
+
+#include "core/authoring_session.h"
+#include "ui/view_state.h"
+
+namespace vantage::ui {
+
+class ImageView {
+ public:
+  // texture: the frame uploaded by the caller (0 in headless runs: nothing is drawn).
+  void draw(AuthoringSession& session, ImTextureID texture, ViewState& view, ImVec2 pos,
+            ImVec2 size);
+
+ private:
+  void drawLoupe(AuthoringSession& session, ImTextureID texture, const ViewState& view,
+                 ImVec2 imageMin, float scale, ImVec2 mouse) const;
+};
+
+}  // namespace vantage::ui

@@ -1,0 +1,22 @@
+// Key codes of io.KeysDown: the GLFW backend stores each key at its GLFW code (printable
+// keys at their upper-case ASCII code), so panels test keys without calling GLFW.
+#pragma once
+
+namespace vantage::ui::keys {
+
+constexpr int kSpace = 32;
+constexpr int kPeriod = 46;
+constexpr int k0 = 48;
+constexpr int kLeftBracket = 91;
+constexpr int kRightBracket = 93;
+constexpr int kEscape = 256;
+constexpr int kEnter = 257;
+constexpr int kRight = 262;
+constexpr int kLeft = 263;
+constexpr int kDown = 264;
+constexpr int kUp = 265;
+constexpr int kHome = 268;
+constexpr int kF1 = 290;
+constexpr int letter(char c) { return c; }  // 'A'..'Z'
+
+}  // namespace vantage::ui::keys

@@ -1,0 +1,167 @@
+#include <cstring>
+#include <filesystem>
+
+#include "ui/panels.h"
+
+namespace vantage::ui {
+
+namespace {
+
+const char* kUnsavedPopup = "Unsaved changes";
+const char* kRecoveryPopup = "Recover unsaved work?";
+const char* kMessagePopup = "Message";
+const char* kOpenPopup = "Open";
+const char* kSaveAsPopup = "Save site as";
+
+}  // namespace
+
+void MainMenu::draw(AuthoringSession& session, ViewState& view) {
+  if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("Open...", "Ctrl+O")) view.openDialog = true;
+    if (ImGui::BeginMenu("Open recent", !session.recentFiles().paths().empty())) {
+      for (const std::string& p : session.recentFiles().paths())
+        if (ImGui::MenuItem(p.c_str())) session.requestOpen(p);
+      ImGui::EndMenu();
+    }
+    if (ImGui::MenuItem("Save", "Ctrl+S", false, session.isOpen())) {
+      try {
+        session.save();
+      } catch (const std::exception& e) {
+        session.report(std::string("not saved: ") + e.what());
+      }
+    }
+    if (ImGui::MenuItem("Save site as...", "Ctrl+Shift+S", false, session.isOpen()))
+      view.saveAsDialog = true;
+    ImGui::Separator();
+    if (ImGui::MenuItem("Quit", "Ctrl+Q")) session.requestQuit();
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Edit")) {
+    const bool canUndo = session.isOpen() && session.document().canUndo();
+    const bool canRedo = session.isOpen() && session.document().canRedo();
+    const std::string undo = canUndo ? "Undo " + session.document().undoDescription() : "Undo";
+    const std::string redo = canRedo ? "Redo " + session.document().redoDescription() : "Redo";
+    if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, canUndo)) session.undo();
+    if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, canRedo)) session.redo();
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    ImGui::MenuItem("Overlay", nullptr, &view.overlay.visible);
+    ImGui::MenuItem("Loupe", "M", &view.loupe);
+    if (ImGui::MenuItem("Fit image", "0")) {
+      view.zoom = 1.0f;
+      view.panPx = ImVec2(0, 0);
+    }
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Help")) {
+    ImGui::MenuItem("Shortcuts", "F1", &view.showHelp);
+    ImGui::EndMenu();
+  }
+  ImGui::EndMainMenuBar();
+}
+
+void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
+  const ImVec2 centre(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.4f);
+  auto placeNext = [&] {
+    ImGui::SetNextWindowPos(centre, ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  };
+
+  if (view.openDialog) {
+    ImGui::OpenPopup(kOpenPopup);
+    std::snprintf(path_, sizeof path_, "%s", session.projectPath().empty()
+                                                 ? session.sitePath().c_str()
+                                                 : session.projectPath().c_str());
+    view.openDialog = false;
+  }
+  if (view.saveAsDialog) {
+    ImGui::OpenPopup(kSaveAsPopup);
+    std::snprintf(path_, sizeof path_, "%s", session.sitePath().c_str());
+    view.saveAsDialog = false;
+  }
+  placeNext();
+  if (ImGui::BeginPopupModal(kOpenPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::TextUnformatted("A project (project.json) or a site file (.json); or drop one on the window.");
+    ImGui::SetNextItemWidth(560);
+    const bool enter =
+        ImGui::InputText("##path", path_, sizeof path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    for (const std::string& p : session.recentFiles().paths())
+      if (ImGui::Selectable(p.c_str())) std::snprintf(path_, sizeof path_, "%s", p.c_str());
+    if (ImGui::Button("Open") || enter) {
+      session.requestOpen(path_);
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+  placeNext();
+  if (ImGui::BeginPopupModal(kSaveAsPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::SetNextItemWidth(560);
+    const bool enter =
+        ImGui::InputText("site file", path_, sizeof path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    if (ImGui::Button("Save") || enter) {
+      try {
+        session.saveSiteAs(path_);
+      } catch (const std::exception& e) {
+        session.report(std::string("not saved: ") + e.what());
+      }
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+
+  if (session.pendingQuestion() != GuardedAction::kNone && !ImGui::IsPopupOpen(kUnsavedPopup))
+    ImGui::OpenPopup(kUnsavedPopup);
+  placeNext();
+  if (ImGui::BeginPopupModal(kUnsavedPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::Text("%s has unsaved changes.", std::filesystem::path(session.sitePath()).filename().c_str());
+    ImGui::TextUnformatted(session.pendingQuestion() == GuardedAction::kQuit
+                               ? "Save them before quitting?"
+                               : "Save them before opening another file?");
+    if (ImGui::Button("Save")) session.answer(UnsavedAnswer::kSave);
+    ImGui::SameLine();
+    if (ImGui::Button("Discard")) session.answer(UnsavedAnswer::kDiscard);
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel") || ImGui::IsKeyPressed(256 /* Escape */))
+      session.answer(UnsavedAnswer::kCancel);
+    if (session.pendingQuestion() == GuardedAction::kNone) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+
+  if (session.recovery() && !ImGui::IsPopupOpen(kRecoveryPopup) &&
+      !ImGui::IsPopupOpen(kUnsavedPopup))
+    ImGui::OpenPopup(kRecoveryPopup);
+  placeNext();
+  if (ImGui::BeginPopupModal(kRecoveryPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    if (const auto& r = session.recovery()) {
+      ImGui::Text("Unsaved work on %s from %s was found", r->documentPath.c_str(),
+                  r->savedUtc.c_str());
+      ImGui::TextUnformatted("(the tool did not close normally).");
+      if (ImGui::Button("Restore")) session.restoreRecovery();
+      ImGui::SameLine();
+      if (ImGui::Button("Discard it")) session.dismissRecovery();
+    }
+    if (!session.recovery()) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+
+  if (message_.empty()) {
+    for (const std::string& m : session.takeMessages()) message_ += (message_.empty() ? "" : "\n") + m;
+    if (!message_.empty()) ImGui::OpenPopup(kMessagePopup);
+  }
+  placeNext();
+  if (ImGui::BeginPopupModal(kMessagePopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::TextUnformatted(message_.c_str());
+    if (ImGui::Button("OK")) {
+      message_.clear();
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+}
+
+}  // namespace vantage::ui

@@ -1,0 +1,61 @@
+// The side panels of the authoring tool, one class each: they show the session's state and
+// turn input into session calls (which are core commands). No GL in here.
+#pragma once
+
+#include <imgui.h>
+
+#include <string>
+
+#include "core/authoring_session.h"
+#include "ui/view_state.h"
+
+namespace vantage::ui {
+
+// Paper 5.2: theta_VW^0, capture of R_ST^0, the calibration and theta_SV tuning.
+class CalibrationPanel {
+ public:
+  void draw(AuthoringSession& session, ImVec2 pos, ImVec2 size);
+};
+
+// Source choice and playback, the simulated head, the overlay style.
+class SourcePanel {
+ public:
+  void draw(AuthoringSession& session, ViewState& view, ImVec2 pos, ImVec2 size);
+
+ private:
+  char recordingPath_[512] = "";
+  char camera_[256] = "0";
+  int udpPort_ = 5555;
+  bool edited_ = false;
+};
+
+// Beyond the paper: theta_SV (and optionally the mounting) from correspondences.
+class AssistantPanel {
+ public:
+  void draw(AuthoringSession& session, ImVec2 pos, ImVec2 size);
+
+ private:
+  int refinement_ = 0;  // CalibrationRefinement
+};
+
+// Live numbers along the bottom: sensor and calibrated orientation, fps, dirty marker.
+class StatusBar {
+ public:
+  void draw(const AuthoringSession& session, ImVec2 pos, ImVec2 size);
+};
+
+// Menus, the open / save-as dialogs (path entry and recent files), the questions about
+// unsaved work and recovery, messages, and the help window.
+class MainMenu {
+ public:
+  void draw(AuthoringSession& session, ViewState& view);
+  void drawDialogs(AuthoringSession& session, ViewState& view);
+
+ private:
+  char path_[1024] = "";
+  std::string message_;
+};
+
+void drawHelpWindow(ViewState& view);
+
+}  // namespace vantage::ui

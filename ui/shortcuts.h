@@ -1,0 +1,36 @@
+// The keyboard and mouse bindings, listed once for the Help window (docs/authoring-tool.md
+// repeats them for the operator).
+#pragma once
+
+namespace vantage::ui {
+
+struct Shortcut {
+  const char* keys;
+  const char* action;
+};
+
+inline constexpr Shortcut kShortcuts[] = {
+    {"Space", "capture R_ST^0 while aligning (average of the last 0.2 s of sensor samples)"},
+    {"Left / Right", "theta_SV -/+ 0.1 deg (tuning)"},
+    {"Shift+Left / Right", "theta_SV -/+ 0.01 deg"},
+    {"R", "realign (back to the wireframe at R_VW^0)"},
+    {"Click (aligning)", "centre the clicked cue: sets theta_VW^0"},
+    {"Click (tuning)", "pick a wireframe vertex, then click where it is seen (assistant)"},
+    {"Shift+Click (tuning)", "a landmark observation for the assistant"},
+    {"P", "play / pause the source"},
+    {". (period)", "step one frame (pauses)"},
+    {"[ / ]", "playback speed / 2, x 2"},
+    {"Home", "seek to the first frame"},
+    {"I / J / K / L", "manual head: look up / left / down / right"},
+    {"Right drag", "manual head: drag the scene"},
+    {"Wheel", "zoom at the cursor"},
+    {"Middle drag, Alt+drag", "pan"},
+    {"0", "fit the image"},
+    {"M", "loupe on / off"},
+    {"Ctrl+Z / Ctrl+Shift+Z", "undo / redo (Ctrl+Y redoes too)"},
+    {"Ctrl+O, Ctrl+S, Ctrl+Shift+S", "open, save, save site as"},
+    {"Ctrl+Q", "quit (asks about unsaved changes)"},
+    {"F1", "this help"},
+};
+
+}  // namespace vantage::ui

@@ -1,0 +1,35 @@
+// The authoring tool's whole UI for one frame: layout, panels and the keyboard shortcuts.
+// Only ImGui calls (no GL), so it runs headless with a bare ImGui context.
+#pragma once
+
+#include <imgui.h>
+
+#include "core/authoring_session.h"
+#include "ui/image_view.h"
+#include "ui/panels.h"
+#include "ui/view_state.h"
+
+namespace vantage::ui {
+
+class VantageUi {
+ public:
+  // Between ImGui::NewFrame() and ImGui::Render(). texture: the current frame, or null.
+  void draw(AuthoringSession& session, ImTextureID texture);
+  ViewState& view() { return view_; }
+
+  static constexpr float kSidePanelWidth = 400.0f;
+  static constexpr float kStatusBarHeight = 26.0f;
+
+ private:
+  void handleShortcuts(AuthoringSession& session);
+
+  ViewState view_;
+  MainMenu menu_;
+  ImageView image_;
+  CalibrationPanel calibration_;
+  SourcePanel source_;
+  AssistantPanel assistant_;
+  StatusBar status_;
+};
+
+}  // namespace vantage::ui

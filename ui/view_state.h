@@ -1,0 +1,34 @@
+// What the views remember between frames that is not part of the document: overlay style,
+// zoom and pan, which windows are open.
+#pragma once
+
+#include <imgui.h>
+
+namespace vantage::ui {
+
+struct OverlayStyle {
+  ImVec4 colour{1.0f, 0.25f, 0.9f, 1.0f};  // magenta: stands out against sky and stone
+  float opacity = 0.85f;
+  float thicknessPx = 1.5f;
+  bool visible = true;
+};
+
+struct ViewState {
+  OverlayStyle overlay;
+  float zoom = 1.0f;                 // 1: the image fits the view
+  ImVec2 panPx{0.0f, 0.0f};          // screen offset of the image centre from the view's centre
+  bool loupe = true;                 // magnifier at the cursor
+  float loupeMagnification = 4.0f;
+  bool showHelp = false;
+  bool openDialog = false;
+  bool saveAsDialog = false;
+};
+
+// The colour the overlay is drawn in, as ImGui packs it.
+inline ImU32 overlayColour(const OverlayStyle& s) {
+  ImVec4 c = s.colour;
+  c.w *= s.opacity;
+  return ImGui::ColorConvertFloat4ToU32(c);
+}
+
+}  // namespace vantage::ui
