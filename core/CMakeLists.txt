@@ -27,15 +27,21 @@ add_library(vantage_core STATIC
   landmark.h
   landmark_selector.cpp
   landmark_selector.h
+  live_source.cpp
+  live_source.h
   message_text.h
   panorama.cpp
+  panorama.h
+  project_file.cpp
+  project_file.h
   project_source.cpp
   project_source.h
-  panorama.h
   recent_files.cpp
   recent_files.h
   recording.cpp
   recording.h
+  recovery_file.cpp
+  recovery_file.h
   registration_error.cpp
   registration_error.h
   rotation.cpp
@@ -66,6 +72,8 @@ add_library(vantage_core STATIC
 )
 target_include_directories(vantage_core PUBLIC ${PROJECT_SOURCE_DIR})
 set_property(SOURCE site_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS VANTAGE_VERSION="${PROJECT_VERSION}")
+set_property(SOURCE project_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             VANTAGE_DEFAULT_DATA_DIR="${VANTAGE_DATA_DIR}")
 target_link_libraries(vantage_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
          nlohmann_json::nlohmann_json Threads::Threads
