@@ -4,6 +4,7 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <mutex>
 
@@ -26,14 +27,15 @@ std::string utcNow() {
   return buf;
 }
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// A project file names its site; a site file is a document with a "format" of its own.
+// A project file says so in its "format"; anything else is read as a site file (whose
+// loader then names what is wrong with it).
 bool looksLikeProject(const std::string& path) {
-  if (endsWith(path, ".vantage") || endsWith(path, "project.json")) return true;
-  return false;
+  std::ifstream in(path, std::ios::binary);
+  std::string text(1 << 20, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
+  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+  return doc.is_object() && doc.contains("format") && doc["format"] == "vantage-project";
 }
 
 std::string relativeTo(const std::string& path, const std::string& baseFile) {

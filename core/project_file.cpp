@@ -205,6 +205,16 @@ void readSimulator(Reader& r, const json& source, SimulatorSettings& s) {
   r.number(*sim, ptr, "duration_s", true, s.durationS);
   r.number(*sim, ptr, "fps", true, s.fps);
   r.number(*sim, ptr, "initial_azimuth_deg", false, s.initialAzimuthDeg);
+  r.number(*sim, ptr, "hold_s", false, s.holdS);
+  if (s.holdS < 0) r.fail(ptr + "/hold_s", "expected a number >= 0");
+  r.number(*sim, ptr, "tilt_error_deg", false, s.tiltErrorDeg);
+  if (s.tiltErrorDeg > 30) r.fail(ptr + "/tilt_error_deg", "expected at most 30 deg");
+  if (const json* v = r.member(*sim, ptr, "manual_head", false)) {
+    if (!v->is_boolean())
+      r.fail(ptr + "/manual_head", std::string("expected true or false, got ") + typeName(*v));
+    else
+      s.manualHead = v->get<bool>();
+  }
 }
 
 void readLive(Reader& r, const json& source, LiveSourceOptions& live) {
@@ -408,6 +418,9 @@ std::string serializeProject(const Project& project) {
   s["duration_s"] = sim.durationS;
   s["fps"] = sim.fps;
   s["initial_azimuth_deg"] = sim.initialAzimuthDeg;
+  s["hold_s"] = sim.holdS;
+  if (sim.tiltErrorDeg >= 0) s["tilt_error_deg"] = sim.tiltErrorDeg;
+  s["manual_head"] = sim.manualHead;
   source["simulator"] = s;
   source["recording"] = ojson{{"path", project.source.recordingPath}};
   ojson l = ojson::object();
