@@ -16,3 +16,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(app)
+if(VANTAGE_BUILD_GUI)
+  add_subdirectory(ui)
+  add_subdirectory(gui)
+endif()

@@ -1,0 +1,33 @@
+// A copy of the demo project (projects/demo) in a temporary folder, for tests that open,
+// calibrate and save it: the model path made absolute, the sensor's tilt error 0 and a long
+// calibration hold, so the capture may happen at any frame of the first seconds.
+#pragma once
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "core/project_file.h"
+#include "recording_fixture.h"
+
+namespace vantage::test {
+
+inline std::string copyDemoProject(const TempDir& dir, double holdS = 60.0) {
+  const std::string source = std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/project.json";
+  Project project = loadProject(source);
+  for (std::string& m : project.modelPaths) m = resolveProjectPath(source, m);
+  project.source.simulator.tiltErrorDeg = 0.0;
+  project.source.simulator.holdS = holdS;
+  project.source.simulator.panorama = findPanorama(project.source.simulator.panorama, source);
+  fs::copy_file(std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/site.json", dir / "site.json");
+  const std::string path = (dir / "project.json").string();
+  saveProject(project, path);
+  return path;
+}
+
+// Recovery and recent files of the run go to the test's folder, not the user's.
+inline void useStateDir(const TempDir& dir) {
+  ::setenv("XDG_STATE_HOME", (dir / "state").c_str(), 1);
+}
+
+}  // namespace vantage::test
