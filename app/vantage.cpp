@@ -54,9 +54,13 @@ bool saveScreenshot(int width, int height, const std::string& path) {
   return cv::imwrite(path, bgr);
 }
 
-AuthoringSession* sessionOf(GLFWwindow* w) {
-  return static_cast<AuthoringSession*>(glfwGetWindowUserPointer(w));
-}
+// What the window callbacks reach.
+struct WindowState {
+  AuthoringSession* session = nullptr;
+  std::vector<vantage::ui::KeyEvent> keys;  // since the previous frame
+};
+
+WindowState* stateOf(GLFWwindow* w) { return static_cast<WindowState*>(glfwGetWindowUserPointer(w)); }
 
 }  // namespace
 
@@ -99,14 +103,20 @@ int main(int argc, char** argv) {
   glfwSwapInterval(benchFrames > 0 ? 0 : 1);
 
   AuthoringSession session;
-  glfwSetWindowUserPointer(window, &session);
+  WindowState state{&session, {}};
+  glfwSetWindowUserPointer(window, &state);
   // Own callbacks first, so that ImGui's backend chains to them (platform notes).
   glfwSetDropCallback(window, [](GLFWwindow* w, int count, const char** paths) {
-    if (count > 0) sessionOf(w)->requestOpen(paths[0]);
+    if (count > 0) stateOf(w)->session->requestOpen(paths[0]);
   });
   glfwSetWindowCloseCallback(window, [](GLFWwindow* w) {
     glfwSetWindowShouldClose(w, GLFW_FALSE);  // asked first when there is unsaved work
-    sessionOf(w)->requestQuit();
+    stateOf(w)->session->requestQuit();
+  });
+  glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) {
+    if (action == GLFW_RELEASE || key < 0) return;
+    stateOf(w)->keys.push_back({key, (mods & GLFW_MOD_CONTROL) != 0, (mods & GLFW_MOD_SHIFT) != 0,
+                                (mods & GLFW_MOD_ALT) != 0, action == GLFW_REPEAT});
   });
 
   IMGUI_CHECKVERSION();
@@ -151,7 +161,8 @@ int main(int argc, char** argv) {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
-    ui.draw(session, texture.id());
+    ui.draw(session, texture.id(), state.keys);
+    state.keys.clear();
     ImGui::Render();
     int w = 0, h = 0;
     glfwGetFramebufferSize(window, &w, &h);

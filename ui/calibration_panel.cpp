@@ -8,7 +8,7 @@ namespace {
 
 void eulerRow(const char* label, const Mat3& R) {
   const EulerZXY e = toEuler(R);
-  ImGui::Text("%-12s roll %8.3f  pitch %8.3f  az %8.3f", label, e.rollDeg, e.pitchDeg,
+  ImGui::Text("%-12s roll %7.2f  pitch %7.2f  az %7.2f", label, e.rollDeg, e.pitchDeg,
               e.azimuthDeg);
 }
 
@@ -78,8 +78,9 @@ void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) 
   if (const auto truth = session.simulatorTruth()) {
     ImGui::Separator();
     const EulerZXY m = toEuler(truth->R_VS.transpose());
-    ImGui::TextDisabled("simulator truth: phi_SV %.3f psi_SV %.3f theta_SV %.3f theta_TW %.3f",
-                        m.rollDeg, m.pitchDeg, m.azimuthDeg, truth->thetaTWDeg);
+    ImGui::TextDisabled("simulator truth: phi_SV %.3f  psi_SV %.3f", m.rollDeg, m.pitchDeg);
+    ImGui::TextDisabled("                 theta_SV %.3f  theta_TW %.3f", m.azimuthDeg,
+                        truth->thetaTWDeg);
     if (const auto R = session.calibratedR_VW(); R && session.frameTruthR_VW())
       ImGui::TextDisabled("overlay error vs truth %.3f deg",
                           rotationAngleDeg(*R, *session.frameTruthR_VW()));

@@ -97,9 +97,13 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
                                               : session.sourceError().c_str());
   dl->AddRect(imageMin, imageMax, IM_COL32(90, 90, 90, 255));
 
-  if (view.overlay.visible)
+  if (view.overlay.visible) {
+    // The model beyond the image edges is not seen by the camera: clip to the image.
+    dl->PushClipRect(imageMin, imageMax, true);
     drawPolylines(dl, session.overlayPolylines(), imageMin, scale, overlayColour(view.overlay),
                   view.overlay.thicknessPx);
+    dl->PopClipRect();
+  }
 
   // The image centre while aligning: the cue clicked is brought here.
   if (session.stage() == WorkflowStage::kAligning) {

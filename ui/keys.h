@@ -20,3 +20,16 @@ constexpr int kF1 = 290;
 constexpr int letter(char c) { return c; }  // 'A'..'Z'
 
 }  // namespace vantage::ui::keys
+
+namespace vantage::ui {
+
+// A key press as the window system reported it, with the modifiers held at that moment.
+// Shortcuts act on these rather than on ImGui's per-frame key state, which loses a press
+// and release that fall within one frame (quick typing, xdotool).
+struct KeyEvent {
+  int key = 0;  // a code of vantage::ui::keys
+  bool ctrl = false, shift = false, alt = false;
+  bool repeat = false;  // auto-repeat of a held key
+};
+
+}  // namespace vantage::ui

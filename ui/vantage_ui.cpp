@@ -6,7 +6,8 @@
 
 namespace vantage::ui {
 
-void VantageUi::draw(AuthoringSession& session, ImTextureID texture) {
+void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
+                     const std::vector<KeyEvent>& keys) {
   const ImGuiIO& io = ImGui::GetIO();
   menu_.draw(session, view_);
   const float top = ImGui::GetFrameHeight();  // the main menu bar
@@ -23,59 +24,14 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture) {
   status_.draw(session, ImVec2(0, display.y - kStatusBarHeight), ImVec2(display.x, kStatusBarHeight));
   drawHelpWindow(view_);
   menu_.drawDialogs(session, view_);
-  handleShortcuts(session);
+  handleShortcuts(session, keys);
 }
 
-void VantageUi::handleShortcuts(AuthoringSession& session) {
+void VantageUi::handleShortcuts(AuthoringSession& session, const std::vector<KeyEvent>& keys) {
   const ImGuiIO& io = ImGui::GetIO();
   if (io.WantTextInput) return;
-  auto pressed = [](int key, bool repeat = false) { return ImGui::IsKeyPressed(key, repeat); };
-  const bool ctrl = io.KeyCtrl, shift = io.KeyShift;
-  if (pressed(keys::kF1)) view_.showHelp = !view_.showHelp;
-  if (ctrl) {
-    if (pressed(keys::letter('Z'), true)) shift ? session.redo() : session.undo();
-    if (pressed(keys::letter('Y'), true)) session.redo();
-    if (pressed(keys::letter('Q'))) session.requestQuit();
-    if (pressed(keys::letter('O'))) view_.openDialog = true;
-    if (pressed(keys::letter('S'))) {
-      if (shift) {
-        view_.saveAsDialog = true;
-      } else {
-        try {
-          session.save();
-        } catch (const std::exception& e) {
-          session.report(std::string("not saved: ") + e.what());
-        }
-      }
-    }
-    return;
-  }
-  // The rest act on the image: not while a dialog is up.
+  for (const KeyEvent& e : keys) handleKey(session, e);
   if (ImGui::IsPopupOpen(nullptr, ImGuiPopupFlags_AnyPopupId)) return;
-  if (!session.isOpen()) return;
-  if (session.stage() == WorkflowStage::kAligning) {
-    if (pressed(keys::kSpace)) session.capture();
-  } else {
-    const double step = shift ? 0.01 : 0.1;
-    if (pressed(keys::kLeft, true)) session.nudgeThetaSV(-step);
-    if (pressed(keys::kRight, true)) session.nudgeThetaSV(step);
-    if (pressed(keys::letter('R'))) session.realign();
-  }
-  if (SourceRunner* runner = session.runner()) {
-    if (pressed(keys::letter('P'))) runner->paused() ? runner->play() : runner->pause();
-    if (pressed(keys::kPeriod, true)) {
-      runner->pause();
-      runner->step();
-    }
-    if (pressed(keys::kLeftBracket)) runner->setSpeed(runner->speed() * 0.5);
-    if (pressed(keys::kRightBracket)) runner->setSpeed(runner->speed() * 2.0);
-    if (pressed(keys::kHome)) runner->seek(0);
-  }
-  if (pressed(keys::letter('M'))) view_.loupe = !view_.loupe;
-  if (pressed(keys::k0)) {
-    view_.zoom = 1.0f;
-    view_.panPx = ImVec2(0, 0);
-  }
   // Manual head: held keys turn at 30 deg/s.
   const double turn = 30.0 * static_cast<double>(io.DeltaTime);
   double dAz = 0, dPitch = 0;
@@ -84,6 +40,57 @@ void VantageUi::handleShortcuts(AuthoringSession& session) {
   if (io.KeysDown[keys::letter('I')]) dPitch += turn;
   if (io.KeysDown[keys::letter('K')]) dPitch -= turn;
   if (dAz != 0 || dPitch != 0) session.turnHead(dAz, dPitch);
+}
+
+void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
+  const int key = e.key;
+  if (key == keys::kF1 && !e.repeat) view_.showHelp = !view_.showHelp;
+  if (e.ctrl) {
+    if (key == keys::letter('Z')) e.shift ? session.redo() : session.undo();
+    if (key == keys::letter('Y')) session.redo();
+    if (e.repeat) return;
+    if (key == keys::letter('Q')) session.requestQuit();
+    if (key == keys::letter('O')) view_.openDialog = true;
+    if (key == keys::letter('S')) {
+      if (e.shift) {
+        view_.saveAsDialog = true;
+      } else {
+        try {
+          session.save();
+        } catch (const std::exception& ex) {
+          session.report(std::string("not saved: ") + ex.what());
+        }
+      }
+    }
+    return;
+  }
+  // The rest act on the image: not while a dialog is up.
+  if (ImGui::IsPopupOpen(nullptr, ImGuiPopupFlags_AnyPopupId) || !session.isOpen()) return;
+  if (session.stage() == WorkflowStage::kAligning) {
+    if (key == keys::kSpace && !e.repeat) session.capture();
+  } else {
+    const double step = e.shift ? 0.01 : 0.1;
+    if (key == keys::kLeft) session.nudgeThetaSV(-step);
+    if (key == keys::kRight) session.nudgeThetaSV(step);
+    if (key == keys::letter('R') && !e.repeat) session.realign();
+  }
+  if (SourceRunner* runner = session.runner()) {
+    if (key == keys::kPeriod) {
+      runner->pause();
+      runner->step();
+    }
+    if (e.repeat) return;
+    if (key == keys::letter('P')) runner->paused() ? runner->play() : runner->pause();
+    if (key == keys::kLeftBracket) runner->setSpeed(runner->speed() * 0.5);
+    if (key == keys::kRightBracket) runner->setSpeed(runner->speed() * 2.0);
+    if (key == keys::kHome) runner->seek(0);
+  }
+  if (e.repeat) return;
+  if (key == keys::letter('M')) view_.loupe = !view_.loupe;
+  if (key == keys::k0) {
+    view_.zoom = 1.0f;
+    view_.panPx = ImVec2(0, 0);
+  }
 }
 
 }  // namespace vantage::ui

@@ -5,7 +5,10 @@
 #include <imgui.h>
 
 #include "core/authoring_session.h"
+#include <vector>
+
 #include "ui/image_view.h"
+#include "ui/keys.h"
 #include "ui/panels.h"
 #include "ui/view_state.h"
 
@@ -13,15 +16,18 @@ namespace vantage::ui {
 
 class VantageUi {
  public:
-  // Between ImGui::NewFrame() and ImGui::Render(). texture: the current frame, or null.
-  void draw(AuthoringSession& session, ImTextureID texture);
+  // Between ImGui::NewFrame() and ImGui::Render(). texture: the current frame, or null;
+  // keys: the key presses since the previous frame.
+  void draw(AuthoringSession& session, ImTextureID texture,
+            const std::vector<KeyEvent>& keys = {});
   ViewState& view() { return view_; }
 
   static constexpr float kSidePanelWidth = 400.0f;
   static constexpr float kStatusBarHeight = 26.0f;
 
  private:
-  void handleShortcuts(AuthoringSession& session);
+  void handleShortcuts(AuthoringSession& session, const std::vector<KeyEvent>& keys);
+  void handleKey(AuthoringSession& session, const KeyEvent& e);
 
   ViewState view_;
   MainMenu menu_;

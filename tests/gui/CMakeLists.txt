@@ -1,0 +1,16 @@
+# The tool in a real window under Xvfb, driven with xdotool: calibrate the demo during the
+# hold, nudge theta_SV, save, quit; then the saved site against the simulator's truth and a
+# screenshot with the overlay.
+find_program(XVFB_RUN xvfb-run)
+find_program(XDOTOOL xdotool)
+add_executable(vantage_window_check vantage_window_check.cpp)
+target_link_libraries(vantage_window_check PRIVATE vantage_core vantage_warnings)
+target_compile_definitions(vantage_window_check PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(XVFB_RUN AND XDOTOOL)
+  add_test(NAME gui/vantage_window
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash
+                   ${CMAKE_CURRENT_SOURCE_DIR}/vantage_window_test.sh $<TARGET_FILE:vantage>
+                   $<TARGET_FILE:vantage_window_check>)
+  set_tests_properties(gui/vantage_window PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
+                       TIMEOUT 300)
+endif()

@@ -25,15 +25,20 @@ class HeadlessImGui {
   }
   ~HeadlessImGui() { ImGui::DestroyContext(); }
 
-  // One frame; `key` (a GLFW code) is held during it when not -1.
+  // One frame; `key` (a GLFW code) is pressed during it when not -1, as the window's key
+  // callback reports it.
   ImDrawData* frame(ui::VantageUi& ui, AuthoringSession& session, int key = -1,
                     bool shift = false, bool ctrl = false) {
     ImGuiIO& io = ImGui::GetIO();
-    if (key >= 0) io.KeysDown[key] = true;
+    std::vector<ui::KeyEvent> keys;
+    if (key >= 0) {
+      io.KeysDown[key] = true;
+      keys.push_back({key, ctrl, shift, false, false});
+    }
     io.KeyShift = shift;
     io.KeyCtrl = ctrl;
     ImGui::NewFrame();
-    ui.draw(session, nullptr);
+    ui.draw(session, nullptr, keys);
     ImGui::Render();
     if (key >= 0) io.KeysDown[key] = false;
     return ImGui::GetDrawData();
