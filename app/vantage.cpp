@@ -60,7 +60,9 @@ struct WindowState {
   std::vector<vantage::ui::KeyEvent> keys;  // since the previous frame
 };
 
-WindowState* stateOf(GLFWwindow* w) { return static_cast<WindowState*>(glfwGetWindowUserPointer(w)); }
+WindowState* stateOf(GLFWwindow* w) {
+  return static_cast<WindowState*>(glfwGetWindowUserPointer(w));
+}
 
 }  // namespace
 
@@ -189,9 +191,9 @@ int main(int argc, char** argv) {
     }
     glfwSwapBuffers(window);
     if (benchFrames > 0 && session.hasFrame()) {
-      frameMs.push_back(std::chrono::duration<double, std::milli>(
-                            std::chrono::steady_clock::now() - frameStart)
-                            .count());
+      frameMs.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frameStart)
+              .count());
       if (static_cast<int>(frameMs.size()) >= benchFrames) break;
     }
     if (scripted && !session.hasFrame() && nowS() - startS > 60.0) {

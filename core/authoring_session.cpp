@@ -40,8 +40,7 @@ bool looksLikeProject(const std::string& path) {
 
 std::string relativeTo(const std::string& path, const std::string& baseFile) {
   std::error_code ec;
-  const fs::path rel =
-      fs::relative(fs::absolute(path), fs::absolute(baseFile).parent_path(), ec);
+  const fs::path rel = fs::relative(fs::absolute(path), fs::absolute(baseFile).parent_path(), ec);
   return ec || rel.empty() ? fs::absolute(path).string() : rel.generic_string();
 }
 
@@ -139,9 +138,8 @@ void AuthoringSession::loadWireframes() {
   for (const Wireframe& w : wireframes_) {
     for (const WireframeSegment& seg : w.segments) {
       for (const Vec3& p : {seg.aW, seg.bW}) {
-        const bool known = std::any_of(vertices_.begin(), vertices_.end(), [&](const auto& v) {
-          return (v.pointW - p).norm() < 1e-3;
-        });
+        const bool known = std::any_of(vertices_.begin(), vertices_.end(),
+                                       [&](const auto& v) { return (v.pointW - p).norm() < 1e-3; });
         if (!known) vertices_.push_back({p, static_cast<int>(vertices_.size())});
       }
     }
@@ -177,14 +175,12 @@ void AuthoringSession::saveSiteAs(const std::string& sitePath) {
   recoveryWritten_ = false;
 }
 
-bool AuthoringSession::dirty() const {
-  return isOpen() && (document_->dirty() || projectChanged_);
-}
+bool AuthoringSession::dirty() const { return isOpen() && (document_->dirty() || projectChanged_); }
 
 std::string AuthoringSession::title() const {
   if (!isOpen()) return "Vantage";
-  const std::string name = project_.name.empty() ? fs::path(sitePath_).stem().string()
-                                                 : project_.name;
+  const std::string name =
+      project_.name.empty() ? fs::path(sitePath_).stem().string() : project_.name;
   return name + " - " + fs::path(sitePath_).filename().string() + (dirty() ? " *" : "") +
          " - Vantage";
 }
@@ -245,8 +241,8 @@ void AuthoringSession::performOpen(const std::string& path) {
 
 void AuthoringSession::restoreRecovery() {
   if (!recovery_ || !isOpen()) return;
-  document_->execute(commands::replaceSite(recovery_->site, "Restore unsaved work of " +
-                                                                recovery_->savedUtc));
+  document_->execute(
+      commands::replaceSite(recovery_->site, "Restore unsaved work of " + recovery_->savedUtc));
   recovery_.reset();
   if (site().calibrationInfo.calibrated) thetaVW0Deg_ = site().calibration.thetaVW0Deg;
 }

@@ -26,11 +26,11 @@
 namespace vantage {
 
 struct AuthoringSessionOptions {
-  double autosaveIntervalS = 5.0;   // unsaved work goes to the recovery file this often
-  double captureWindowS = 0.2;      // R_ST^0 is the average of the samples over this window
-  double sensorHistoryS = 10.0;     // samples kept for lookups at the displayed frame
-  bool startPaused = false;         // the source starts paused (tests step it)
-  bool pacedSource = true;          // false: frames as fast as the source gives them
+  double autosaveIntervalS = 5.0;  // unsaved work goes to the recovery file this often
+  double captureWindowS = 0.2;     // R_ST^0 is the average of the samples over this window
+  double sensorHistoryS = 10.0;    // samples kept for lookups at the displayed frame
+  bool startPaused = false;        // the source starts paused (tests step it)
+  bool pacedSource = true;         // false: frames as fast as the source gives them
   std::string recentFilesPath = RecentFiles::defaultStorePath();  // "" keeps them in memory
 };
 

@@ -22,7 +22,8 @@ class HeadPoseSource {
 // The planned motion: a hold at R_VW^0, then turns (HeadMotion, unchanged).
 class ScriptedHeadPose : public HeadPoseSource {
  public:
-  explicit ScriptedHeadPose(std::shared_ptr<const HeadMotion> motion) : motion_(std::move(motion)) {}
+  explicit ScriptedHeadPose(std::shared_ptr<const HeadMotion> motion)
+      : motion_(std::move(motion)) {}
   Mat3 R_VW(int64_t tNs) const override { return motion_->R_VW(tNs); }
   const HeadMotion& motion() const { return *motion_; }
 

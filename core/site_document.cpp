@@ -254,8 +254,8 @@ std::unique_ptr<SiteCommand> setModels(std::vector<ModelRef> models) {
 }
 
 std::unique_ptr<SiteCommand> replaceSite(Site site, std::string description) {
-  return std::make_unique<ChangeCommand<Site>>(std::move(description),
-                                               [](Site& s) -> Site& { return s; }, std::move(site));
+  return std::make_unique<ChangeCommand<Site>>(
+      std::move(description), [](Site& s) -> Site& { return s; }, std::move(site));
 }
 
 }  // namespace commands

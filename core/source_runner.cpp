@@ -9,7 +9,9 @@ namespace vantage {
 using Clock = std::chrono::steady_clock;
 
 SourceRunner::SourceRunner(Factory factory, const SourceRunnerOptions& options)
-    : options_(options), paused_(options.startPaused), speed_(std::clamp(options.speed, 0.05, 16.0)) {
+    : options_(options),
+      paused_(options.startPaused),
+      speed_(std::clamp(options.speed, 0.05, 16.0)) {
   worker_ = std::thread([this, f = std::move(factory)]() mutable { run(std::move(f)); });
 }
 

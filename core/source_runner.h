@@ -20,9 +20,9 @@ namespace vantage {
 
 struct SourceRunnerOptions {
   bool startPaused = false;
-  double speed = 1.0;   // playback speed: frames at fps * speed (recordings, simulator)
-  bool paced = true;    // false: as fast as the source delivers (live sources pace themselves)
-  bool loop = false;    // at the end of a bounded source, seek back to frame 0
+  double speed = 1.0;  // playback speed: frames at fps * speed (recordings, simulator)
+  bool paced = true;   // false: as fast as the source delivers (live sources pace themselves)
+  bool loop = false;   // at the end of a bounded source, seek back to frame 0
 };
 
 // What the taker gets: the newest step, and every sensor sample since the previous take.
@@ -45,8 +45,8 @@ class SourceRunner {
   void play();
   void pause();
   bool paused() const;
-  void step();                // one frame, while paused
-  void seek(int64_t frame);   // next frame shown is `frame`; paused stays paused
+  void step();                  // one frame, while paused
+  void seek(int64_t frame);     // next frame shown is `frame`; paused stays paused
   void setSpeed(double speed);  // clamped to [0.05, 16]
   double speed() const;
 
@@ -70,8 +70,8 @@ class SourceRunner {
 
   SourceRunnerOptions options_;
   mutable std::mutex mutex_;
-  std::condition_variable wake_;       // the worker waits on it (pause, pacing)
-  std::condition_variable produced_;   // waitNewest waits on it
+  std::condition_variable wake_;      // the worker waits on it (pause, pacing)
+  std::condition_variable produced_;  // waitNewest waits on it
   bool stop_ = false;
   bool paused_ = false;
   int stepsRequested_ = 0;

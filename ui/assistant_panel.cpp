@@ -8,17 +8,19 @@ void AssistantPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
   ImGui::Begin("Calibration assistant", nullptr,
                ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
   if (!session.isOpen() || session.stage() != WorkflowStage::kTuning) {
-    ImGui::TextWrapped("After the capture: pause at several head orientations (pitch and roll "
-                       "help) and click where wireframe vertices or landmarks really are.");
+    ImGui::TextWrapped(
+        "After the capture: pause at several head orientations (pitch and roll "
+        "help) and click where wireframe vertices or landmarks really are.");
     ImGui::End();
     return;
   }
-  ImGui::TextWrapped("Click a wireframe vertex, then where it is in the image. Shift+click: "
-                     "a landmark (same point id over several views).");
+  ImGui::TextWrapped(
+      "Click a wireframe vertex, then where it is in the image. Shift+click: "
+      "a landmark (same point id over several views).");
   ImGui::Text("%zu observations   landmark point %d", session.observations().size(),
               session.landmarkPointId());
-  if (session.pickedVertex()) ImGui::TextColored(ImVec4(0, 1, 1, 1), "vertex %d picked",
-                                                 *session.pickedVertex());
+  if (session.pickedVertex())
+    ImGui::TextColored(ImVec4(0, 1, 1, 1), "vertex %d picked", *session.pickedVertex());
   if (ImGui::Button("New landmark point")) session.newLandmarkPoint();
   ImGui::SameLine();
   if (ImGui::Button("Remove last")) session.removeLastObservation();

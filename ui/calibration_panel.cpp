@@ -17,8 +17,8 @@ void eulerRow(const char* label, const Mat3& R) {
 void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
   ImGui::SetNextWindowPos(pos, ImGuiCond_Always);
   ImGui::SetNextWindowSize(size, ImGuiCond_Always);
-  ImGui::Begin("Calibration", nullptr, ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove |
-                                           ImGuiWindowFlags_NoCollapse);
+  ImGui::Begin("Calibration", nullptr,
+               ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
   if (!session.isOpen()) {
     ImGui::TextUnformatted("No project open.");
     ImGui::End();

@@ -38,8 +38,7 @@ void FrameTexture::upload(const cv::Mat& image) {
 }
 
 ImTextureID FrameTexture::id() const {
-  return texture_ == 0 ? nullptr
-                       : reinterpret_cast<ImTextureID>(static_cast<intptr_t>(texture_));
+  return texture_ == 0 ? nullptr : reinterpret_cast<ImTextureID>(static_cast<intptr_t>(texture_));
 }
 
 }  // namespace vantage::ui

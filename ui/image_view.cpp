@@ -32,8 +32,8 @@ void drawPolylines(ImDrawList* dl, const std::vector<Polyline2>& lines, ImVec2 i
 
 }  // namespace
 
-void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& view,
-                     ImVec2 pos, ImVec2 size) {
+void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& view, ImVec2 pos,
+                     ImVec2 size) {
   ImGui::SetNextWindowPos(pos, ImGuiCond_Always);
   ImGui::SetNextWindowSize(size, ImGuiCond_Always);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
@@ -50,15 +50,16 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
                          ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
                              ImGuiButtonFlags_MouseButtonMiddle);
   const bool hovered = ImGui::IsItemHovered();
-  dl->AddRectFilled(origin, ImVec2(origin.x + avail.x, origin.y + avail.y), IM_COL32(24, 24, 28, 255));
+  dl->AddRectFilled(origin, ImVec2(origin.x + avail.x, origin.y + avail.y),
+                    IM_COL32(24, 24, 28, 255));
 
   if (!session.isOpen()) {
     ImGui::End();
     return;
   }
   const CameraIntrinsics& cam = session.site().camera;
-  const float fit = std::min(avail.x / static_cast<float>(cam.width),
-                             avail.y / static_cast<float>(cam.height));
+  const float fit =
+      std::min(avail.x / static_cast<float>(cam.width), avail.y / static_cast<float>(cam.height));
   ImGuiIO& io = ImGui::GetIO();
 
   // Zoom about the cursor: the image point under it stays put.
@@ -84,7 +85,8 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
   }
 
   const float scale = fit * view.zoom;
-  const ImVec2 imageSize(static_cast<float>(cam.width) * scale, static_cast<float>(cam.height) * scale);
+  const ImVec2 imageSize(static_cast<float>(cam.width) * scale,
+                         static_cast<float>(cam.height) * scale);
   const ImVec2 imageMin(origin.x + (avail.x - imageSize.x) * 0.5f + view.panPx.x,
                         origin.y + (avail.y - imageSize.y) * 0.5f + view.panPx.y);
   const ImVec2 imageMax(imageMin.x + imageSize.x, imageMin.y + imageSize.y);
@@ -119,7 +121,8 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
   if (session.pickedVertex()) {
     const PinholeCamera pin(cam);
     const WireframeVertex& v = session.vertices()[static_cast<size_t>(*session.pickedVertex())];
-    const Projection p = pin.project(session.overlayR_VW() * (v.pointW - session.site().viewpointW));
+    const Projection p =
+        pin.project(session.overlayR_VW() * (v.pointW - session.site().viewpointW));
     if (p.status != ProjectionStatus::kBehindCamera)
       dl->AddCircle(toScreen(p.pixel, imageMin, scale), 7.0f, IM_COL32(0, 255, 255, 255), 0, 2.0f);
   }
@@ -152,8 +155,9 @@ void ImageView::drawLoupe(AuthoringSession& session, ImTextureID texture, const 
   const ImVec2 boxMin(mouse.x + 24, mouse.y + 24);
   const ImVec2 boxMax(boxMin.x + kSide, boxMin.y + kSide);
   // The loupe's own mapping: the pixel under the cursor at its centre.
-  const ImVec2 loupeImageMin(boxMin.x + kSide * 0.5f - (static_cast<float>(centrePx.x()) + 0.5f) * mag,
-                             boxMin.y + kSide * 0.5f - (static_cast<float>(centrePx.y()) + 0.5f) * mag);
+  const ImVec2 loupeImageMin(
+      boxMin.x + kSide * 0.5f - (static_cast<float>(centrePx.x()) + 0.5f) * mag,
+      boxMin.y + kSide * 0.5f - (static_cast<float>(centrePx.y()) + 0.5f) * mag);
   ImDrawList* dl = ImGui::GetForegroundDrawList();
   dl->PushClipRect(boxMin, boxMax, false);
   dl->AddRectFilled(boxMin, boxMax, IM_COL32(0, 0, 0, 255));

@@ -64,15 +64,13 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
 
 void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
   const ImVec2 centre(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.4f);
-  auto placeNext = [&] {
-    ImGui::SetNextWindowPos(centre, ImGuiCond_Always, ImVec2(0.5f, 0.5f));
-  };
+  auto placeNext = [&] { ImGui::SetNextWindowPos(centre, ImGuiCond_Always, ImVec2(0.5f, 0.5f)); };
 
   if (view.openDialog) {
     ImGui::OpenPopup(kOpenPopup);
-    std::snprintf(path_, sizeof path_, "%s", session.projectPath().empty()
-                                                 ? session.sitePath().c_str()
-                                                 : session.projectPath().c_str());
+    std::snprintf(
+        path_, sizeof path_, "%s",
+        session.projectPath().empty() ? session.sitePath().c_str() : session.projectPath().c_str());
     view.openDialog = false;
   }
   if (view.saveAsDialog) {
@@ -82,7 +80,8 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
   }
   placeNext();
   if (ImGui::BeginPopupModal(kOpenPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::TextUnformatted("A project (project.json) or a site file (.json); or drop one on the window.");
+    ImGui::TextUnformatted(
+        "A project (project.json) or a site file (.json); or drop one on the window.");
     ImGui::SetNextItemWidth(560);
     const bool enter =
         ImGui::InputText("##path", path_, sizeof path_, ImGuiInputTextFlags_EnterReturnsTrue);
@@ -118,7 +117,8 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     ImGui::OpenPopup(kUnsavedPopup);
   placeNext();
   if (ImGui::BeginPopupModal(kUnsavedPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::Text("%s has unsaved changes.", std::filesystem::path(session.sitePath()).filename().c_str());
+    ImGui::Text("%s has unsaved changes.",
+                std::filesystem::path(session.sitePath()).filename().c_str());
     ImGui::TextUnformatted(session.pendingQuestion() == GuardedAction::kQuit
                                ? "Save them before quitting?"
                                : "Save them before opening another file?");
@@ -150,7 +150,8 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
   }
 
   if (message_.empty()) {
-    for (const std::string& m : session.takeMessages()) message_ += (message_.empty() ? "" : "\n") + m;
+    for (const std::string& m : session.takeMessages())
+      message_ += (message_.empty() ? "" : "\n") + m;
     if (!message_.empty()) ImGui::OpenPopup(kMessagePopup);
   }
   placeNext();

@@ -70,7 +70,8 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
   }
   if (settings.kind == SourceKind::kSimulator) {
     bool manual = session.manualHead();
-    if (ImGui::Checkbox("manual head (I/J/K/L, right drag)", &manual)) session.setManualHead(manual);
+    if (ImGui::Checkbox("manual head (I/J/K/L, right drag)", &manual))
+      session.setManualHead(manual);
     if (!manual)
       ImGui::TextDisabled("scripted: hold at %.1f deg for %.1f s, then turns",
                           settings.simulator.initialAzimuthDeg, settings.simulator.holdS);

@@ -21,7 +21,8 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
   source_.draw(session, view_, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, srcH));
   assistant_.draw(session, ImVec2(sideX, top + calH + srcH),
                   ImVec2(kSidePanelWidth, bodyH - calH - srcH));
-  status_.draw(session, ImVec2(0, display.y - kStatusBarHeight), ImVec2(display.x, kStatusBarHeight));
+  status_.draw(session, ImVec2(0, display.y - kStatusBarHeight),
+               ImVec2(display.x, kStatusBarHeight));
   drawHelpWindow(view_);
   menu_.drawDialogs(session, view_);
   handleShortcuts(session, keys);

@@ -4,9 +4,9 @@
 
 #include <imgui.h>
 
-#include "core/authoring_session.h"
 #include <vector>
 
+#include "core/authoring_session.h"
 #include "ui/image_view.h"
 #include "ui/keys.h"
 #include "ui/panels.h"
@@ -18,8 +18,7 @@ class VantageUi {
  public:
   // Between ImGui::NewFrame() and ImGui::Render(). texture: the current frame, or null;
   // keys: the key presses since the previous frame.
-  void draw(AuthoringSession& session, ImTextureID texture,
-            const std::vector<KeyEvent>& keys = {});
+  void draw(AuthoringSession& session, ImTextureID texture, const std::vector<KeyEvent>& keys = {});
   ViewState& view() { return view_; }
 
   static constexpr float kSidePanelWidth = 400.0f;

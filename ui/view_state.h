@@ -15,9 +15,9 @@ struct OverlayStyle {
 
 struct ViewState {
   OverlayStyle overlay;
-  float zoom = 1.0f;                 // 1: the image fits the view
-  ImVec2 panPx{0.0f, 0.0f};          // screen offset of the image centre from the view's centre
-  bool loupe = true;                 // magnifier at the cursor
+  float zoom = 1.0f;         // 1: the image fits the view
+  ImVec2 panPx{0.0f, 0.0f};  // screen offset of the image centre from the view's centre
+  bool loupe = true;         // magnifier at the cursor
   float loupeMagnification = 4.0f;
   bool showHelp = false;
   bool openDialog = false;

@@ -27,8 +27,8 @@ class HeadlessImGui {
 
   // One frame; `key` (a GLFW code) is pressed during it when not -1, as the window's key
   // callback reports it.
-  ImDrawData* frame(ui::VantageUi& ui, AuthoringSession& session, int key = -1,
-                    bool shift = false, bool ctrl = false) {
+  ImDrawData* frame(ui::VantageUi& ui, AuthoringSession& session, int key = -1, bool shift = false,
+                    bool ctrl = false) {
     ImGuiIO& io = ImGui::GetIO();
     std::vector<ui::KeyEvent> keys;
     if (key >= 0) {
@@ -46,9 +46,7 @@ class HeadlessImGui {
 };
 
 // A frame with nothing held, so that the next press is a fresh one.
-void release(HeadlessImGui& imgui, ui::VantageUi& ui, AuthoringSession& s) {
-  imgui.frame(ui, s);
-}
+void release(HeadlessImGui& imgui, ui::VantageUi& ui, AuthoringSession& s) { imgui.frame(ui, s); }
 
 TEST(PanelsHeadless, EveryPanelRunsAndShortcutsDriveTheWorkflow) {
   test::TempDir dir;
