@@ -191,5 +191,59 @@ TEST(AuthoringSession, ManualHeadTurnsTheCameraAndTheSensorFollows) {
   EXPECT_LT(rotationAngleDeg(*s.calibratedR_VW(), *s.frameTruthR_VW()), 0.1);
 }
 
+TEST(AuthoringSession, AssistantFindsThetaSVFromVerticesClickedAtSeveralOrientations) {
+  TempDir dir;
+  test::useStateDir(dir);
+  AuthoringSession s(pausedOptions());
+  s.open(test::copyDemoProject(dir, /*holdS=*/3.0));
+  stepTo(s, 10);
+  ASSERT_TRUE(s.capture().ok);  // theta_SV 0: off by the true mounting's azimuth
+  const double trueThetaSV = s.simulatorTruth()->thetaSVDeg;
+  ASSERT_GT(std::abs(trueThetaSV), 0.5);
+  const PinholeCamera camera(s.site().camera);
+
+  // At frames of the head motion, click each vertex drawn in the image (where the
+  // overlay puts it), then where it really is (its projection at the true pose).
+  int views = 0;
+  for (int64_t frame = 150; frame < 150 + 30 * 90 && views < 40; frame += 30) {
+    seekTo(s, frame);
+    const EulerZXY e = toEuler(*s.frameTruthR_VW());
+    if (std::abs(e.pitchDeg) < 3.0) continue;  // level views do not show theta_SV
+    int clicked = 0;
+    for (const WireframeVertex& v : s.vertices()) {
+      const Vec3 d = v.pointW - s.site().viewpointW;
+      const Projection drawn = camera.project(s.overlayR_VW() * d);
+      const Projection seen = camera.project(*s.frameTruthR_VW() * d);
+      if (!drawn.inImage() || !seen.inImage()) continue;
+      if (!s.pickVertex(drawn.pixel, 0.5) || *s.pickedVertex() != v.pointId) continue;
+      ASSERT_TRUE(s.addObservation(seen.pixel));
+      ++clicked;
+    }
+    views += clicked > 0;
+  }
+  ASSERT_GE(views, 3);
+  ASSERT_GE(s.observations().size(), 6u);
+
+  const CalibrationFit& fit = s.fit(CalibrationRefinement::kFull);
+  ASSERT_TRUE(fit.ok) << fit.why;
+  std::printf(
+      "assistant: %d observations of %d points in %d views, rms %.2f -> %.2f px, theta_SV %.3f "
+      "(truth %.3f) +- %.3f\n",
+      fit.observations, fit.points, views, fit.rmsBeforePx, fit.rmsAfterPx,
+      fit.calibration.thetaSVDeg, trueThetaSV, fit.thetaSVStdDeg);
+  EXPECT_LT(fit.rmsAfterPx, 0.6 * fit.rmsBeforePx);
+  // What limits it is the sensor's own azimuth error over the minute of views (drift and
+  // scale factor of the fog profile), which no mounting can explain: within 3 sigma, and
+  // far closer than the 0 deg it started from.
+  const double error = std::abs(fit.calibration.thetaSVDeg - trueThetaSV);
+  EXPECT_LT(error, 3.0 * fit.thetaSVStdDeg);
+  EXPECT_LT(error, 0.25 * std::abs(trueThetaSV));
+  s.applyFit();
+  EXPECT_DOUBLE_EQ(s.site().calibration.thetaSVDeg, fit.calibration.thetaSVDeg);
+  EXPECT_NEAR(s.site().calibration.thetaST0Deg(), fit.calibration.thetaST0Deg(), 1e-9);
+  s.undo();  // one step
+  EXPECT_NEAR(s.site().calibration.thetaSVDeg, 0.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace vantage
