@@ -141,8 +141,8 @@ int main(int argc, char** argv) {
   vantage::ui::FrameTexture texture;
   uint64_t uploaded = 0;
   std::string title;
-  int framesShown = 0;  // since the first source frame
-  std::vector<double> frameMs;
+  int framesShown = 0;                // since the first source frame
+  std::vector<double> frameMs, uiMs;  // whole frame; session, frame upload, panels
   const double startS = nowS();
   int exitCode = 0;
   bool readyWritten = false;
@@ -150,6 +150,7 @@ int main(int argc, char** argv) {
   while (!session.quitApproved()) {
     const auto frameStart = std::chrono::steady_clock::now();
     glfwPollEvents();
+    const auto uiStart = std::chrono::steady_clock::now();
     session.update(nowS());
     if (session.hasFrame() && session.frameSerial() != uploaded) {
       texture.upload(session.frameImage());
@@ -166,6 +167,9 @@ int main(int argc, char** argv) {
     ui.draw(session, texture.id(), state.keys);
     state.keys.clear();
     ImGui::Render();
+    const double uiFrameMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - uiStart)
+            .count();
     int w = 0, h = 0;
     glfwGetFramebufferSize(window, &w, &h);
     glViewport(0, 0, w, h);
@@ -194,6 +198,7 @@ int main(int argc, char** argv) {
       frameMs.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frameStart)
               .count());
+      uiMs.push_back(uiFrameMs);
       if (static_cast<int>(frameMs.size()) >= benchFrames) break;
     }
     if (scripted && !session.hasFrame() && nowS() - startS > 60.0) {
@@ -205,11 +210,15 @@ int main(int argc, char** argv) {
   }
 
   if (benchFrames > 0 && !frameMs.empty()) {
-    std::sort(frameMs.begin(), frameMs.end());
-    const double median = frameMs[frameMs.size() / 2];
-    const double p99 = frameMs[std::min(frameMs.size() - 1, frameMs.size() * 99 / 100)];
-    std::printf("vantage: %zu frames at %d x %d: frame time median %.2f ms, p99 %.2f ms\n",
-                frameMs.size(), 1280, 800, median, p99);
+    auto quantile = [](std::vector<double> v, double q) {
+      std::sort(v.begin(), v.end());
+      return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+    };
+    std::printf(
+        "vantage: %zu frames at 1280 x 800: frame time median %.2f ms, p99 %.2f ms (session, "
+        "upload and panels: median %.2f ms, p99 %.2f ms; the rest is GL and the swap)\n",
+        frameMs.size(), quantile(frameMs, 0.5), quantile(frameMs, 0.99), quantile(uiMs, 0.5),
+        quantile(uiMs, 0.99));
   }
 
   ImGui_ImplOpenGL3_Shutdown();

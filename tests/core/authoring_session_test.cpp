@@ -245,5 +245,20 @@ TEST(AuthoringSession, AssistantFindsThetaSVFromVerticesClickedAtSeveralOrientat
   EXPECT_NEAR(s.site().calibration.thetaSVDeg, 0.0, 1e-12);
 }
 
+TEST(AuthoringSession, OpensABareSiteFileOnTheDefaultSimulator) {
+  TempDir dir;
+  test::useStateDir(dir);
+  test::copyDemoProject(dir);
+  AuthoringSessionOptions o = pausedOptions();
+  AuthoringSession s(o);
+  s.open((dir / "site.json").string());
+  EXPECT_TRUE(s.projectPath().empty());
+  EXPECT_EQ(s.project().source.kind, SourceKind::kSimulator);
+  stepTo(s, 0);
+  EXPECT_EQ(s.frameImage().cols, s.site().camera.width);
+  EXPECT_THROW(s.open((dir / "missing.json").string()), SiteFileError);
+  EXPECT_TRUE(s.isOpen());  // the open site stays
+}
+
 }  // namespace
 }  // namespace vantage
