@@ -16,7 +16,7 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
   const float bodyH = std::max(display.y - top - kStatusBarHeight, 100.0f);
 
   image_.draw(session, texture, view_, ImVec2(0, top), ImVec2(sideX, bodyH));
-  const float calH = bodyH * 0.46f, srcH = bodyH * 0.30f;
+  const float calH = bodyH * 0.49f, srcH = bodyH * 0.30f;
   calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
   source_.draw(session, view_, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, srcH));
   assistant_.draw(session, ImVec2(sideX, top + calH + srcH),
