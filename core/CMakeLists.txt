@@ -3,6 +3,8 @@
 add_library(vantage_core STATIC
   atomic_file.cpp
   atomic_file.h
+  authoring_session.cpp
+  authoring_session.h
   base64.cpp
   base64.h
   calibration_assistant.cpp
@@ -21,6 +23,8 @@ add_library(vantage_core STATIC
   error_stats.h
   head_motion.cpp
   head_motion.h
+  head_pose_source.cpp
+  head_pose_source.h
   landmark.cpp
   landmark.h
   landmark_registration.cpp
@@ -34,6 +38,10 @@ add_library(vantage_core STATIC
   panorama.h
   project_file.cpp
   project_file.h
+  project_source.cpp
+  project_source.h
+  recent_files.cpp
+  recent_files.h
   recording.cpp
   recording.h
   recovery_file.cpp
@@ -53,6 +61,8 @@ add_library(vantage_core STATIC
   sim_random.h
   simulator.cpp
   simulator.h
+  source_runner.cpp
+  source_runner.h
   site.h
   site_document.cpp
   site_document.h
