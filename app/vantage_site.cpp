@@ -353,29 +353,26 @@ int main(int argc, char** argv) {
       LandmarkSelectorOptions options;
       options.count = count;
       options.capture = captureOptionsOf(s);
-      std::vector<LandmarkCandidate> candidates, helpers;
+      std::vector<LandmarkCandidate> candidates;
       FrameReader reader(rec);
       const int64_t t0 = rec.frameTimesNs()[static_cast<size_t>(frame)];
       int looked = 0;
       for (int64_t f = frame; f < rec.frameCount(); f += everyFrames) {
         if ((rec.frameTimesNs()[static_cast<size_t>(f)] - t0) * 1e-9 > seconds) break;
+        // The sensor lags the image by its latency: a frame taken while turning would give
+        // its landmarks the lag's error, so only frames where the head is nearly still count.
+        if (turnRateDegPerS(rec, f) > maxTurnDegPerS) continue;
         auto found =
             findLandmarkCandidates(reader.read(f), camera, viewAtFrame(s, rec, f), f, options);
         for (auto& c : found) c.landmark.captureTNs = rec.frameTimesNs()[static_cast<size_t>(f)];
-        // The sensor lags the image by its latency: a frame taken while turning would give
-        // its landmarks the lag's error, so only frames where the head is nearly still offer
-        // landmarks to keep; the others help register them.
-        std::vector<LandmarkCandidate>& into =
-            turnRateDegPerS(rec, f) > maxTurnDegPerS ? helpers : candidates;
-        into.insert(into.end(), std::make_move_iterator(found.begin()),
-                    std::make_move_iterator(found.end()));
+        candidates.insert(candidates.end(), std::make_move_iterator(found.begin()),
+                          std::make_move_iterator(found.end()));
         ++looked;
         std::fprintf(stderr, "\rlooking for landmarks: %d frames, %zu candidates", looked,
                      candidates.size());
       }
       std::fprintf(stderr, "\n");
       std::vector<LandmarkCandidate> chosen = chooseLandmarks(candidates, options, s.landmarks);
-      helpers.insert(helpers.end(), candidates.begin(), candidates.end());
       if (chosen.empty()) throw CliError("no usable landmark found in the frames looked at");
       int id = s.nextLandmarkId();
       for (LandmarkCandidate& c : chosen) {
@@ -384,7 +381,7 @@ int main(int argc, char** argv) {
       }
       RegistrationReport reg;
       const std::vector<Landmark> registered =
-          registerLandmarksInOrder(s, rec, chosen, helpers, frame, &reg);
+          registerLandmarksInOrder(s, rec, chosen, frame, &reg);
       std::printf(
           "registered in time order: %d again at the corrected orientation, %d kept "
           "as first captured, largest shift %.3f deg, %d helper landmarks\n",

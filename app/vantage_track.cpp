@@ -149,11 +149,13 @@ int run(int argc, char** argv) {
     writeOutput(out, "orientation.csv", orientationCsv(runner.records()));
     if (s.framesWithTruth > 0) {
       writeOutput(out, "errors.csv", errorsCsv(runner.records()));
-      const std::string title = "Registration error, " + site.name + " (" +
-                                (extra.contains("panorama") ? extra["panorama"].get<std::string>()
-                                                            : fileName(recordingDir)) +
-                                "), " + (tracker.mode == CorrectionMode::kFull ? "full" : "paper") +
-                                " mode";
+      const std::string where = extra.contains("panorama") ? extra["panorama"].get<std::string>()
+                                                           : fileName(recordingDir);
+      std::string title = "Registration error, " + site.name;
+      if (where != site.name) title += " (" + where + ")";
+      if (extra.contains("sensor")) title += ", " + extra["sensor"].get<std::string>() + " sensor";
+      title +=
+          std::string(", ") + (tracker.mode == CorrectionMode::kFull ? "full" : "paper") + " mode";
       writeOutput(out, "error.svg", errorSvg(runner.records(), title));
     }
     writeOutput(out, "summary.json", summaryJson(runner, extra).dump(2) + "\n");

@@ -4,8 +4,11 @@
 // Registering them again in time order from the calibration on, with a DriftCorrector
 // tracking the landmarks registered so far, captures each one at the corrected orientation,
 // so that all of them agree with the calibration view rather than with the drift of their
-// moment. Between the chosen landmarks, helper landmarks (other candidates, never exported)
-// carry the chain wherever fewer than two registered landmarks are in view.
+// moment. Between the chosen landmarks, helper landmarks (the strongest corners of the frame,
+// never exported) carry the chain wherever fewer than three landmarks are in use. Landmarks
+// are captured only in frames where the correction is current (a landmark was used, or the
+// calibration was moments ago); a chosen landmark first seen elsewhere waits and is found
+// again by a wide search in the next such frame.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -25,12 +28,11 @@ struct RegistrationReport {
 };
 
 // Re-captures `chosen` (candidates found in `recording` with frameIndex set) in frame order,
-// replaying frames from fromFrame with the site's calibration and its existing landmarks;
-// `helpers` are candidates the chain may borrow. Candidates that cannot be captured again
-// keep their first capture. Returns the landmarks in the order of `chosen`.
+// replaying frames from fromFrame (the calibration frame) with the site's calibration and
+// its existing landmarks. Candidates that cannot be captured again keep their first capture.
+// Returns the landmarks in the order of `chosen`.
 std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording& recording,
                                                const std::vector<LandmarkCandidate>& chosen,
-                                               const std::vector<LandmarkCandidate>& helpers,
                                                int64_t fromFrame, RegistrationReport* report);
 
 }  // namespace vantage

@@ -74,8 +74,8 @@ double angleBetweenDeg(const Vec3& a, const Vec3& b) {
 // their logarithm is compared, less a little for elevations the head's pitching takes out
 // of view more often.
 double ownValue(const LandmarkCandidate& c) {
-  const double elevation = directionElevationDeg(c.landmark.directionC0) / 10.0;
-  return std::log(std::max(c.score, 1e-12)) - 0.5 * elevation * elevation;
+  const double elevation = directionElevationDeg(c.landmark.directionC0) / 6.0;
+  return std::log(std::max(c.score, 1e-12)) - elevation * elevation;
 }
 
 }  // namespace

@@ -146,7 +146,10 @@ std::string renderSvgPlot(const SvgPlot& plot) {
     }
     o << "\"/>\n";
   }
-  const double legendW = 230, rowH = 20;
+  // About 7 px per character of the legend's 12 px font.
+  size_t longest = 0;
+  for (const auto& series : plot.series) longest = std::max(longest, series.name.size());
+  const double legendW = std::max(150.0, 60.0 + 7.0 * static_cast<double>(longest)), rowH = 20;
   const double lx = right - legendW - 10, ly = top + 10;
   o << "<g class=\"legend\">\n<rect x=\"" << number(lx) << "\" y=\"" << number(ly) << "\" width=\""
     << number(legendW) << "\" height=\""

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The paper's Figure 8 experiment for one panorama and one configuration: a short recording
-# of the simulated run's first 60 s, a site authored from it (calibration from the opening
+# of the simulated run's first 120 s, a site authored from it (calibration from the opening
 # hold, theta_SV estimated from the recording, automatic landmarks), then the whole run on
 # the in-process simulator with the same seed, which begins exactly like the recording
 # (tests/core/simulator_prefix_test.cpp).
@@ -41,9 +41,10 @@ rec="$out/recording" site="$out/site.json" run="$out/run"
 # The simulator's options, the same for the recording and the long run.
 sim=(--panorama "$panorama" --sensor "$sensor" --seed "$seed" --initial-azimuth-deg "$azimuth")
 
-# 1. The first 60 s as a recording (MJPG frames).
+# 1. The first 120 s as a recording (MJPG frames): long enough for the head to have looked
+# everywhere, standing still, so that landmarks can be chosen all around.
 rm -rf "$rec"
-"$bin/vantage-sim" "${sim[@]}" --seconds 60 --frames avi --out "$rec" --quiet
+"$bin/vantage-sim" "${sim[@]}" --seconds 120 --frames avi --out "$rec" --quiet
 
 # 2-3. The site: camera from the recording, calibration at 1.5 s into the 3 s opening hold.
 rm -f "$site" "$site.bak"
@@ -60,9 +61,9 @@ fi
 "$bin/vantage-site" estimate-theta-sv "$site" --recording "$rec"
 
 # 5. Landmarks from the hold on (the first ones are registered in the calibration view).
-"$bin/vantage-site" auto-landmarks "$site" --recording "$rec" --count 10 --from-frame 45
+"$bin/vantage-site" auto-landmarks "$site" --recording "$rec" --count 10 --from-frame 45 --seconds 120
 
-# 6. The whole run on the simulator, same seed: its first 60 s are the recording's.
+# 6. The whole run on the simulator, same seed: its first 120 s are the recording's.
 "$bin/vantage-track" --site "$site" --simulate "${sim[@]}" --minutes "$minutes" \
   --mode "$mode" --out "$run" --bench
 echo "experiment.sh: results in $run (summary.json, error.svg)"
