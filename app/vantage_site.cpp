@@ -4,9 +4,11 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "core/calibration_assistant.h"
@@ -63,6 +65,19 @@ void checkFrame(const Recording& rec, int64_t frame) {
   if (frame < 0 || frame >= rec.frameCount())
     throw CliError("frame " + std::to_string(frame) + " is outside the recording (0.." +
                    std::to_string(rec.frameCount() - 1) + ")");
+}
+
+// The frame the calibration was aligned at, from its note ("...: REC frame F, ..."), when
+// the note names this recording; else -1.
+int64_t alignedFrameOf(const Site& site, const std::string& recording) {
+  const std::string& m = site.calibrationInfo.method;
+  const std::string name = std::filesystem::path(recording).filename().string();
+  const std::string key = ": " + name + " frame ";
+  const size_t at = m.find(key);
+  if (name.empty() || at == std::string::npos) return -1;
+  char* end = nullptr;
+  const long long frame = std::strtoll(m.c_str() + at + key.size(), &end, 10);
+  return end == m.c_str() + at + key.size() ? -1 : static_cast<int64_t>(frame);
 }
 
 // The calibrated orientation of the camera at a frame, from the sensor alone (eq. 5).
@@ -175,6 +190,9 @@ int main(int argc, char** argv) {
   CorrespondenceOptions corr;
   corr.seconds = 30.0;
   bool full = false, dryRun = false, forceLandmarks = false;
+  TiltDriftModel tiltModel;
+  double& tiltKnotS = tiltModel.knotSpacingS;
+  int64_t alignedAtFrame = -1;
   auto* cmdEstimate = app.add_subcommand(
       "estimate-theta-sv",
       "estimate theta_SV (or with --full the whole mounting) from features matched over a "
@@ -186,6 +204,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.5, 3600.0));
   cmdEstimate->add_option("--every-frames", corr.everyFrames, "look at one frame in this many")
       ->check(CLI::Range(1, 10000));
+  cmdEstimate->add_option("--tilt-knot-s", tiltKnotS,
+                          "fit the sensor's pitch/roll error drift, piecewise linear with knots "
+                          "this many seconds apart (0: do not)")
+      ->check(CLI::Range(0.0, 3600.0));
+  cmdEstimate->add_option("--tilt-prior-deg", tiltModel.priorSigmaDeg,
+                          "prior 1-sigma of the pitch/roll error at each knot")
+      ->check(CLI::Range(0.001, 30.0));
+  cmdEstimate->add_option("--aligned-at-frame", alignedAtFrame,
+                          "frame of the recording the calibration was aligned at, where the "
+                          "tilt error is zero (default: the frame named by the calibration "
+                          "note when it names this recording, else --from-frame)");
   cmdEstimate->add_flag("--full", full,
                         "refine phi_SV and psi_SV too (theta_TW keeps following eq. 11)");
   cmdEstimate->add_flag("--dry-run", dryRun, "print the estimate, leave the site as it is");
@@ -296,8 +325,19 @@ int main(int argc, char** argv) {
                   set.attempts, set.observations.size());
       const CalibrationRefinement refinement =
           full ? CalibrationRefinement::kFull : CalibrationRefinement::kThetaSV;
+      std::optional<TiltDriftModel> tiltDrift;
+      if (tiltKnotS > 0) {
+        int64_t reference = alignedAtFrame >= 0 ? alignedAtFrame : alignedFrameOf(s, recording);
+        if (reference < 0) reference = corr.fromFrame;
+        checkFrame(rec, reference);
+        tiltModel.referenceTNs = rec.frameTimesNs()[static_cast<size_t>(reference)];
+        tiltDrift = tiltModel;
+        std::printf("tilt error drift: knots every %.1f s, zero at frame %" PRId64 "\n", tiltKnotS,
+                    reference);
+      }
       const CalibrationFit fit =
-          fitCalibration(s.camera, s.calibration, set.observations, refinement);
+          tiltDrift ? fitCalibration(s.camera, s.calibration, set.observations, refinement, *tiltDrift)
+                    : fitCalibration(s.camera, s.calibration, set.observations, refinement);
       if (!fit.ok) throw CliError("cannot estimate theta_SV: " + fit.why);
       const SensorCalibration& c = fit.calibration;
       std::printf("residual rms %.3f px (%.4f deg) before, %.3f px (%.4f deg) after, max %.2f px\n",
@@ -305,6 +345,9 @@ int main(int argc, char** argv) {
                   fit.maxAfterPx);
       std::printf("%d observations of %d features used, %d rejected as mismatches\n",
                   fit.observations, fit.points, fit.outliers);
+      if (tiltDrift)
+        std::printf("tilt error drift: %d knots, largest %.3f deg\n", fit.tiltKnots,
+                    fit.largestTiltDriftDeg);
       std::printf("theta_SV %.4f deg (std %.4f, was %.4f)\n", c.thetaSVDeg, fit.thetaSVStdDeg,
                   s.calibration.thetaSVDeg);
       std::printf("phi_SV %.4f  psi_SV %.4f  theta_SV %.4f  theta_TW %.4f deg%s\n", c.phiSVDeg,

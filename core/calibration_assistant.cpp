@@ -53,11 +53,13 @@ struct CalibrationModel {
   SensorCalibration initial;
   CalibrationRefinement refinement;
   bool freeThetaTW = false;  // kFull with known directions; else theta_TW follows eq. (11)
+  int tiltParams = 0;        // roll and pitch error per tilt knot, after the calibration's
 
-  int size() const {
+  int calibrationSize() const {
     if (refinement == CalibrationRefinement::kThetaSV) return 1;
     return freeThetaTW ? 4 : 3;
   }
+  int size() const { return calibrationSize() + tiltParams; }
   int thetaSVIndex() const { return refinement == CalibrationRefinement::kThetaSV ? 0 : 2; }
 
   SensorCalibration apply(const VecX& x) const {
@@ -75,9 +77,18 @@ struct CalibrationModel {
   }
 };
 
+// An observation's tilt error: the hat functions of the two knots around its time.
+struct TiltBasis {
+  EulerZXY sensor;          // the sensor's reading as Euler angles
+  int index[2] = {-1, -1};  // roll parameter of each knot (pitch follows); -1: zero
+  double weight[2] = {0.0, 0.0};
+};
+
 struct Problem {
   const PinholeCamera& camera;
   const std::vector<CalibrationObservation>& obs;
+  std::vector<TiltBasis> tilt;  // per observation; empty without the drift model
+  double tiltPriorSigmaDeg = 1.0;
   std::vector<int> pointOf;  // observation -> dense point index
   std::vector<PointState> points;
   std::vector<bool> inlier;  // observations taking part
@@ -91,10 +102,37 @@ struct Residual {
 };
 
 Residual residualOf(const PinholeCamera& camera, const Mat3& R_VS, const Mat3& R_TW,
-                    const CalibrationObservation& o, const Vec3& directionW) {
-  const Projection p = camera.project(R_VS * o.R_ST * R_TW * directionW);
+                    const Mat3& R_ST, const CalibrationObservation& o, const Vec3& directionW) {
+  const Projection p = camera.project(R_VS * R_ST * R_TW * directionW);
   if (p.status == ProjectionStatus::kBehindCamera) return {};
   return {true, p.pixel - o.pixel};
+}
+
+// The tilt error (roll, pitch) at observation k, degrees.
+Vec2 tiltErrorOf(const Problem& pb, size_t k, const VecX& x) {
+  Vec2 e = Vec2::Zero();
+  if (pb.tilt.empty() || x.size() < pb.model.size()) return e;
+  const TiltBasis& b = pb.tilt[k];
+  for (int i = 0; i < 2; ++i)
+    if (b.index[i] >= 0) e += b.weight[i] * x.segment<2>(b.index[i]);
+  return e;
+}
+
+// The sensor's reading with the tilt error removed, as the sensor model adds it.
+Mat3 sensorWithTilt(const Problem& pb, size_t k, const Vec2& tiltErrorDeg) {
+  if (pb.tilt.empty()) return pb.obs[k].R_ST;
+  const EulerZXY& e = pb.tilt[k].sensor;
+  return fromEuler(e.rollDeg - tiltErrorDeg.x(), e.pitchDeg - tiltErrorDeg.y(), e.azimuthDeg);
+}
+
+Mat3 sensorOf(const Problem& pb, size_t k, const VecX& x) {
+  return sensorWithTilt(pb, k, tiltErrorOf(pb, k, x));
+}
+
+// 0.5 |x / sigma|^2 over the tilt parameters: keeps knots with few observations near zero.
+double tiltPriorCost(const Problem& pb, const VecX& x) {
+  if (pb.model.tiltParams == 0 || x.size() < pb.model.size()) return 0.0;
+  return 0.5 * (x.tail(pb.model.tiltParams) / pb.tiltPriorSigmaDeg).squaredNorm();
 }
 
 struct Evaluation {
@@ -108,9 +146,11 @@ Evaluation evaluate(const Problem& pb, const VecX& xc) {
   const SensorCalibration c = pb.model.apply(xc);
   const Mat3 R_VS = c.R_VS(), R_TW = c.R_TW();
   Evaluation e;
+  e.robustCost = tiltPriorCost(pb, xc);
   for (size_t k = 0; k < pb.obs.size(); ++k) {
     if (!pb.inlier[k]) continue;
-    const Residual res = residualOf(pb.camera, R_VS, R_TW, pb.obs[k], pb.points[pb.pointOf[k]].d);
+    const Residual res = residualOf(pb.camera, R_VS, R_TW, sensorOf(pb, k, xc), pb.obs[k],
+                                    pb.points[pb.pointOf[k]].d);
     if (!res.valid) {
       ++e.invalid;
       continue;
@@ -147,8 +187,9 @@ Normal buildNormal(const Problem& pb, const VecX& xc) {
   // Central differences: the camera model includes distortion, and the calibration
   // enters through Euler angles; steps in degrees and in radians of the tangent plane.
   constexpr double kStepDeg = 1e-4, kStepRad = 1e-6;
-  std::vector<std::pair<Mat3, Mat3>> plus(nc), minus(nc);
-  for (int i = 0; i < nc; ++i) {
+  const int ncal = nc > 0 ? pb.model.calibrationSize() : 0;
+  std::vector<std::pair<Mat3, Mat3>> plus(ncal), minus(ncal);
+  for (int i = 0; i < ncal; ++i) {
     VecX xp = xc, xm = xc;
     xp[i] += kStepDeg;
     xm[i] -= kStepDeg;
@@ -162,22 +203,39 @@ Normal buildNormal(const Problem& pb, const VecX& xc) {
     const CalibrationObservation& o = pb.obs[k];
     const int j = pb.pointOf[k];
     const PointState& pt = pb.points[j];
-    const Residual res = residualOf(pb.camera, R_VS, R_TW, o, pt.d);
+    const Vec2 tiltDeg = tiltErrorOf(pb, k, xc);
+    const Mat3 R_ST = sensorWithTilt(pb, k, tiltDeg);
+    const Residual res = residualOf(pb.camera, R_VS, R_TW, R_ST, o, pt.d);
     if (!res.valid) continue;
-    Eigen::Matrix<double, 2, -1> Jc(2, nc);
+    Eigen::Matrix<double, 2, -1> Jc = Eigen::Matrix<double, 2, -1>::Zero(2, nc);
     bool ok = true;
-    for (int i = 0; i < nc && ok; ++i) {
-      const Residual rp = residualOf(pb.camera, plus[i].first, plus[i].second, o, pt.d);
-      const Residual rm = residualOf(pb.camera, minus[i].first, minus[i].second, o, pt.d);
+    for (int i = 0; i < ncal && ok; ++i) {
+      const Residual rp = residualOf(pb.camera, plus[i].first, plus[i].second, R_ST, o, pt.d);
+      const Residual rm = residualOf(pb.camera, minus[i].first, minus[i].second, R_ST, o, pt.d);
       ok = rp.valid && rm.valid;
       Jc.col(i) = (rp.r - rm.r) / (2 * kStepDeg);
+    }
+    // The tilt knots enter through the observation's roll and pitch error, weighted by
+    // their hat functions.
+    for (int axis = 0; axis < 2 && ok && nc > ncal; ++axis) {
+      Vec2 step = Vec2::Zero();
+      step[axis] = kStepDeg;
+      const Residual rp =
+          residualOf(pb.camera, R_VS, R_TW, sensorWithTilt(pb, k, tiltDeg + step), o, pt.d);
+      const Residual rm =
+          residualOf(pb.camera, R_VS, R_TW, sensorWithTilt(pb, k, tiltDeg - step), o, pt.d);
+      ok = rp.valid && rm.valid;
+      const Vec2 d = (rp.r - rm.r) / (2 * kStepDeg);
+      const TiltBasis& b = pb.tilt[k];
+      for (int i = 0; i < 2; ++i)
+        if (b.index[i] >= 0) Jc.col(b.index[i] + axis) += b.weight[i] * d;
     }
     Mat2 Jp = Mat2::Zero();
     for (int i = 0; i < 2 && ok && !pt.known; ++i) {
       Vec2 step = Vec2::Zero();
       step[i] = kStepRad;
-      const Residual rp = residualOf(pb.camera, R_VS, R_TW, o, pt.moved(step));
-      const Residual rm = residualOf(pb.camera, R_VS, R_TW, o, pt.moved(-step));
+      const Residual rp = residualOf(pb.camera, R_VS, R_TW, R_ST, o, pt.moved(step));
+      const Residual rm = residualOf(pb.camera, R_VS, R_TW, R_ST, o, pt.moved(-step));
       ok = rp.valid && rm.valid;
       Jp.col(i) = (rp.r - rm.r) / (2 * kStepRad);
     }
@@ -192,6 +250,11 @@ Normal buildNormal(const Problem& pb, const VecX& xc) {
       ne.bp[j] += w * Jp.transpose() * res.r;
       if (nc > 0) ne.B[j] += w * Jc.transpose() * Jp;
     }
+  }
+  if (nc > ncal) {
+    const double inv = 1.0 / (pb.tiltPriorSigmaDeg * pb.tiltPriorSigmaDeg);
+    ne.A.diagonal().tail(nc - ncal).array() += inv;
+    ne.bc.tail(nc - ncal) += inv * xc.tail(nc - ncal);
   }
   return ne;
 }
@@ -281,14 +344,15 @@ Residuals residualsOf(const Problem& pb, const VecX& xc) {
     const CalibrationObservation& o = pb.obs[k];
     if (pb.pointOf[k] < 0) continue;
     const Vec3 d = pb.points[pb.pointOf[k]].d;
-    const Residual res = residualOf(pb.camera, R_VS, R_TW, o, d);
+    const Mat3 R_ST = sensorOf(pb, k, xc);
+    const Residual res = residualOf(pb.camera, R_VS, R_TW, R_ST, o, d);
     if (!res.valid) {
       out.normPx[k] = std::numeric_limits<double>::infinity();
       continue;
     }
     out.normPx[k] = res.r.norm();
     if (!pb.inlier[k]) continue;
-    const Mat3 R_VW = R_VS * o.R_ST * R_TW;
+    const Mat3 R_VW = R_VS * R_ST * R_TW;
     const Vec3 seen = R_VW.transpose() * pb.camera.backProject(o.pixel);
     const double angleDeg = radToDeg(std::atan2(seen.cross(d).norm(), seen.dot(d)));
     sumPx += res.r.squaredNorm();
@@ -339,12 +403,53 @@ std::string fmt(double v, int precision = 2) {
   return s.str();
 }
 
-}  // namespace
+// Knots every knotSpacingS from the reference over the observations' times; the one at the
+// reference is held at zero. Returns why the model cannot be set up, or "".
+std::string setUpTiltDrift(Problem& pb, const TiltDriftModel& m) {
+  if (!(m.knotSpacingS > 0) || !std::isfinite(m.knotSpacingS))
+    return "the tilt drift's knot spacing must be positive, got " + fmt(m.knotSpacingS);
+  if (!(m.priorSigmaDeg > 0) || !std::isfinite(m.priorSigmaDeg))
+    return "the tilt drift's prior sigma must be positive, got " + fmt(m.priorSigmaDeg);
+  pb.tiltPriorSigmaDeg = m.priorSigmaDeg;
+  auto knotPosition = [&](int64_t tNs) {
+    return static_cast<double>(tNs - m.referenceTNs) * 1e-9 / m.knotSpacingS;
+  };
+  int64_t lo = 0, hi = 0;  // knot numbers around all inlier observations
+  for (size_t k = 0; k < pb.obs.size(); ++k) {
+    if (!pb.inlier[k]) continue;
+    const double u = knotPosition(pb.obs[k].tNs);
+    lo = std::min<int64_t>(lo, static_cast<int64_t>(std::floor(u)));
+    hi = std::max<int64_t>(hi, static_cast<int64_t>(std::ceil(u)));
+  }
+  if (hi - lo > 10000) return "the observations span too long a time for the tilt drift's knots";
+  const int ncal = pb.model.calibrationSize();
+  auto indexOf = [&](int64_t knot) {
+    if (knot == 0) return -1;
+    const int64_t n = knot < 0 ? knot - lo : knot - lo - 1;  // knot 0 has no parameters
+    return ncal + 2 * static_cast<int>(n);
+  };
+  pb.model.tiltParams = 2 * static_cast<int>(hi - lo);
+  pb.tilt.assign(pb.obs.size(), TiltBasis{});
+  for (size_t k = 0; k < pb.obs.size(); ++k) {
+    TiltBasis& b = pb.tilt[k];
+    b.sensor = toEuler(pb.obs[k].R_ST);
+    const double u = knotPosition(pb.obs[k].tNs);
+    const int64_t left = static_cast<int64_t>(std::floor(u));
+    const double frac = u - static_cast<double>(left);
+    if (left < lo || left + 1 > hi + 1) continue;  // outside (not an inlier)
+    b.index[0] = indexOf(left);
+    b.weight[0] = 1.0 - frac;
+    b.index[1] = left + 1 <= hi ? indexOf(left + 1) : -1;
+    b.weight[1] = frac;
+  }
+  return "";
+}
 
-CalibrationFit fitCalibration(const CameraIntrinsics& cameraIntrinsics,
-                              const SensorCalibration& initial,
-                              const std::vector<CalibrationObservation>& observations,
-                              CalibrationRefinement refinement) {
+CalibrationFit fitCalibrationWith(const CameraIntrinsics& cameraIntrinsics,
+                                  const SensorCalibration& initial,
+                                  const std::vector<CalibrationObservation>& observations,
+                                  CalibrationRefinement refinement,
+                                  const TiltDriftModel* tiltDrift) {
   CalibrationFit fit;
   fit.calibration = initial;
   auto refuse = [&](std::string why) {
@@ -373,7 +478,7 @@ CalibrationFit fitCalibration(const CameraIntrinsics& cameraIntrinsics,
   }
 
   const PinholeCamera camera(cameraIntrinsics);
-  Problem pb{camera, observations, {}, {}, {}, {initial, refinement, false}, true};
+  Problem pb{camera, observations, {}, 1.0, {}, {}, {}, {initial, refinement, false, 0}, true};
   pb.pointOf.assign(observations.size(), -1);
   pb.inlier.assign(observations.size(), false);
   std::map<int, int> denseOf;
@@ -402,6 +507,11 @@ CalibrationFit fitCalibration(const CameraIntrinsics& cameraIntrinsics,
   // Without a known direction nothing fixes the world's azimuth but the alignment, so
   // theta_TW then keeps following eq. (11).
   pb.model.freeThetaTW = refinement == CalibrationRefinement::kFull && anyKnown;
+  if (tiltDrift) {
+    const std::string bad = setUpTiltDrift(pb, *tiltDrift);
+    if (!bad.empty()) return refuse(bad);
+    fit.tiltKnots = pb.model.tiltParams / 2;
+  }
 
   const int nc = pb.model.size();
   int usable = markUsablePoints(pb);
@@ -478,6 +588,8 @@ CalibrationFit fitCalibration(const CameraIntrinsics& cameraIntrinsics,
     if (c > 0 && std::isfinite(c)) fit.thetaSVStdDeg = std::sqrt(c * variance);
   }
   const SensorCalibration fitted = pb.model.apply(xc);
+  if (pb.model.tiltParams > 0)
+    fit.largestTiltDriftDeg = xc.tail(pb.model.tiltParams).cwiseAbs().maxCoeff();
 
   if (!(fit.thetaSVStdDeg <= kMaxThetaSVStdDeg)) {
     const double tiltDeg = largestTiltDeg(pb, fitted);
@@ -491,6 +603,20 @@ CalibrationFit fitCalibration(const CameraIntrinsics& cameraIntrinsics,
   fit.ok = true;
   fit.calibration = fitted;
   return fit;
+}
+
+}  // namespace
+
+CalibrationFit fitCalibration(const CameraIntrinsics& camera, const SensorCalibration& initial,
+                              const std::vector<CalibrationObservation>& observations,
+                              CalibrationRefinement refinement) {
+  return fitCalibrationWith(camera, initial, observations, refinement, nullptr);
+}
+
+CalibrationFit fitCalibration(const CameraIntrinsics& camera, const SensorCalibration& initial,
+                              const std::vector<CalibrationObservation>& observations,
+                              CalibrationRefinement refinement, const TiltDriftModel& tiltDrift) {
+  return fitCalibrationWith(camera, initial, observations, refinement, &tiltDrift);
 }
 
 }  // namespace vantage

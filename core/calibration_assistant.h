@@ -7,6 +7,7 @@
 // estimated with the calibration (a distant landmark seen from several orientations: a
 // wrong theta_SV moves its apparent direction as the head pitches and rolls).
 #pragma once
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,18 @@ struct CalibrationObservation {
   Vec2 pixel = Vec2::Zero();       // where the point was seen
   int pointId = 0;                 // observations of one scene point share an id
   std::optional<Vec3> directionW;  // unit direction in W when known; else estimated
+  int64_t tNs = 0;                 // time of R_ST, for the tilt error's drift
+};
+
+// The sensor's pitch and roll (held to gravity) carry a slowly varying error. The
+// calibration absorbed it at the moment of the alignment; its change since then would be
+// confounded with theta_SV, so the fit can carry it as nuisance parameters: roll and pitch
+// errors piecewise linear in time, zero at referenceTNs, subtracted from the sensor's Euler
+// roll and pitch (where the error arises).
+struct TiltDriftModel {
+  int64_t referenceTNs = 0;    // the alignment's moment (the calibration's R_ST^0)
+  double knotSpacingS = 10.0;  // knots every this many seconds from referenceTNs
+  double priorSigmaDeg = 0.2;  // prior 1-sigma of each knot's roll and pitch error
 };
 
 enum class CalibrationRefinement {
@@ -41,6 +54,9 @@ struct CalibrationFit {
   // Observations rejected as mismatches (Huber loss, then one pass rejecting residuals
   // beyond max(3 px, 5 robust sigma)); the residuals above are over the others.
   int outliers = 0;
+  // With a TiltDriftModel: the knots fitted and the largest roll or pitch error at one.
+  int tiltKnots = 0;
+  double largestTiltDriftDeg = 0.0;
 };
 
 // Gauss-Newton from `initial` over the observations; points with fewer than two
@@ -48,5 +64,9 @@ struct CalibrationFit {
 CalibrationFit fitCalibration(const CameraIntrinsics& camera, const SensorCalibration& initial,
                               const std::vector<CalibrationObservation>& observations,
                               CalibrationRefinement refinement);
+// The same with the tilt error's drift fitted alongside (observations need tNs).
+CalibrationFit fitCalibration(const CameraIntrinsics& camera, const SensorCalibration& initial,
+                              const std::vector<CalibrationObservation>& observations,
+                              CalibrationRefinement refinement, const TiltDriftModel& tiltDrift);
 
 }  // namespace vantage

@@ -103,6 +103,7 @@ CorrespondenceSet collectCorrespondences(const Recording& recording,
       feat.misses = 0;
       CalibrationObservation ob;
       ob.R_ST = R_ST;
+      ob.tNs = t;
       ob.pixel = g.centrePx + g.axes * m.offsetPx;
       ob.pointId = feat.id;
       out.observations.push_back(ob);
@@ -131,6 +132,7 @@ CorrespondenceSet collectCorrespondences(const Recording& recording,
       // The pick itself is the feature's first observation.
       CalibrationObservation ob;
       ob.R_ST = R_ST;
+      ob.tNs = t;
       ob.pixel = c.pixel;
       ob.pointId = features.back().id;
       out.observations.push_back(ob);
