@@ -32,6 +32,9 @@ struct SceneOptions {
   double noisePx = 0.3;
   int grossOutliers = 6;
   unsigned seed = 7;
+  // The sensor's roll and pitch error, growing linearly from 0 at the first view; views
+  // are one second apart.
+  double rollDriftDegPerS = 0.0, pitchDriftDegPerS = 0.0;
 };
 
 // Views around the alignment azimuth with random pitch and roll, and distant points spread
@@ -53,7 +56,11 @@ Scene makeScene(const SceneOptions& o) {
     const Mat3 R_VW =
         fromEuler(rnd.uniform(-o.maxRollDeg, o.maxRollDeg),
                   rnd.uniform(-o.maxPitchDeg, o.maxPitchDeg), kThetaVW0 + rnd.uniform(-30, 30));
-    const Mat3 R_ST = sensorReading(trueR_VS(), kThetaTW, R_VW);
+    const double tS = v;
+    EulerZXY reading = toEuler(sensorReading(trueR_VS(), kThetaTW, R_VW));
+    reading.rollDeg += o.rollDriftDegPerS * tS;  // where the sensor model adds its tilt error
+    reading.pitchDeg += o.pitchDriftDegPerS * tS;
+    const Mat3 R_ST = fromEuler(reading);
     for (int j = 0; j < o.points; ++j) {
       const Projection p = camera.project(R_VW * directions[j]);
       if (!p.inImage()) continue;
@@ -61,6 +68,7 @@ Scene makeScene(const SceneOptions& o) {
       ob.R_ST = R_ST;
       ob.pixel = p.pixel + Vec2(noise(rnd.engine()), noise(rnd.engine()));
       ob.pointId = 100 + j;
+      ob.tNs = static_cast<int64_t>(tS * 1e9);
       if (o.knownDirections) ob.directionW = directions[j];
       s.observations.push_back(ob);
     }
@@ -145,6 +153,45 @@ TEST(CalibrationAssistantTest, ThetaSVFromLandmarksOfUnknownDirection) {
   ASSERT_TRUE(full.ok) << full.why;
   EXPECT_NEAR(full.calibration.thetaSVDeg, kThetaSV, 0.1);
   EXPECT_LT(rotationAngleDeg(full.calibration.R_VS(), trueR_VS()), 0.1);
+}
+
+TEST(CalibrationAssistantTest, TiltErrorDriftIsFittedAlongsideThetaSV) {
+  SceneOptions o;
+  o.knownDirections = false;
+  o.seed = 23;
+  o.views = 60;
+  o.rollDriftDegPerS = 0.012;  // 0.7 deg over the minute
+  o.pitchDriftDegPerS = -0.01;
+  const Scene s = makeScene(o);
+  // Without the drift model the changing tilt is read as theta_SV.
+  const CalibrationFit plain = fitCalibration(s.camera, operatorCalibration(), s.observations,
+                                              CalibrationRefinement::kThetaSV);
+  ASSERT_TRUE(plain.ok) << plain.why;
+  EXPECT_GT(std::abs(plain.calibration.thetaSVDeg - kThetaSV), 0.3);
+
+  TiltDriftModel drift;  // zero at the first view, where the calibration was aligned
+  const CalibrationFit fit = fitCalibration(s.camera, operatorCalibration(), s.observations,
+                                            CalibrationRefinement::kThetaSV, drift);
+  ASSERT_TRUE(fit.ok) << fit.why;
+  EXPECT_NEAR(fit.calibration.thetaSVDeg, kThetaSV, 0.1);
+  EXPECT_EQ(fit.tiltKnots, 6);  // 10, 20, .., 60 s
+  EXPECT_NEAR(fit.largestTiltDriftDeg, 0.012 * 59, 0.15);
+  EXPECT_LT(fit.rmsAfterPx, 0.5);
+
+  // Without a drift in the data the model keeps theta_SV where the plain fit finds it.
+  o.rollDriftDegPerS = o.pitchDriftDegPerS = 0.0;
+  const Scene level = makeScene(o);
+  const CalibrationFit still =
+      fitCalibration(level.camera, operatorCalibration(), level.observations,
+                     CalibrationRefinement::kThetaSV, drift);
+  ASSERT_TRUE(still.ok) << still.why;
+  EXPECT_NEAR(still.calibration.thetaSVDeg, kThetaSV, 0.1);
+
+  drift.knotSpacingS = 0.0;
+  const CalibrationFit bad = fitCalibration(s.camera, operatorCalibration(), s.observations,
+                                            CalibrationRefinement::kThetaSV, drift);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_NE(bad.why.find("knot spacing"), std::string::npos) << bad.why;
 }
 
 TEST(CalibrationAssistantTest, LevelViewsAreRefusedAsNotObservable) {
