@@ -204,12 +204,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.5, 3600.0));
   cmdEstimate->add_option("--every-frames", corr.everyFrames, "look at one frame in this many")
       ->check(CLI::Range(1, 10000));
-  cmdEstimate->add_option("--tilt-knot-s", tiltKnotS,
-                          "fit the sensor's pitch/roll error drift, piecewise linear with knots "
-                          "this many seconds apart (0: do not)")
+  cmdEstimate
+      ->add_option("--tilt-knot-s", tiltKnotS,
+                   "fit the sensor's pitch/roll error drift, piecewise linear with knots "
+                   "this many seconds apart (0: do not)")
       ->check(CLI::Range(0.0, 3600.0));
-  cmdEstimate->add_option("--tilt-prior-deg", tiltModel.priorSigmaDeg,
-                          "prior 1-sigma of the pitch/roll error at each knot")
+  cmdEstimate
+      ->add_option("--tilt-prior-deg", tiltModel.priorSigmaDeg,
+                   "prior 1-sigma of the pitch/roll error at each knot")
       ->check(CLI::Range(0.001, 30.0));
   cmdEstimate->add_option("--aligned-at-frame", alignedAtFrame,
                           "frame of the recording the calibration was aligned at, where the "
@@ -336,8 +338,9 @@ int main(int argc, char** argv) {
                     reference);
       }
       const CalibrationFit fit =
-          tiltDrift ? fitCalibration(s.camera, s.calibration, set.observations, refinement, *tiltDrift)
-                    : fitCalibration(s.camera, s.calibration, set.observations, refinement);
+          tiltDrift
+              ? fitCalibration(s.camera, s.calibration, set.observations, refinement, *tiltDrift)
+              : fitCalibration(s.camera, s.calibration, set.observations, refinement);
       if (!fit.ok) throw CliError("cannot estimate theta_SV: " + fit.why);
       const SensorCalibration& c = fit.calibration;
       std::printf("residual rms %.3f px (%.4f deg) before, %.3f px (%.4f deg) after, max %.2f px\n",
