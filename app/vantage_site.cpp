@@ -192,6 +192,7 @@ int main(int argc, char** argv) {
   bool full = false, dryRun = false, forceLandmarks = false;
   TiltDriftModel tiltModel;
   double& tiltKnotS = tiltModel.knotSpacingS;
+  tiltKnotS = 0.0;  // off: on a sensor that holds its tilt the model costs accuracy
   int64_t alignedAtFrame = -1;
   auto* cmdEstimate = app.add_subcommand(
       "estimate-theta-sv",
