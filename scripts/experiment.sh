@@ -52,13 +52,14 @@ rm -f "$site" "$site.bak"
 "$bin/vantage-site" calibrate "$site" --recording "$rec" --at-frame 45 \
   --initial-azimuth-deg "$azimuth"
 
-# 4. theta_SV from the recording.
+# 4. theta_SV from the recording, with the tilt drift model (docs/calibration.md): both
+# simulated sensors have a slowly varying tilt error.
 if ! "$bin/vantage-site" --help 2>/dev/null | grep -q estimate-theta-sv; then
   echo "experiment.sh: vantage-site estimate-theta-sv is missing (the calibration assistant" \
        "is not in this build); cannot estimate theta_SV" >&2
   exit 3
 fi
-"$bin/vantage-site" estimate-theta-sv "$site" --recording "$rec"
+"$bin/vantage-site" estimate-theta-sv "$site" --recording "$rec" --tilt-knot-s 10
 
 # 5. Landmarks from the hold on (the first ones are registered in the calibration view).
 "$bin/vantage-site" auto-landmarks "$site" --recording "$rec" --count 10 --from-frame 45 --seconds 120

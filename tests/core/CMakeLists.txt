@@ -24,6 +24,7 @@ vantage_add_test(core error_stats error_stats_test.cpp)
 vantage_add_test(core svg_plot svg_plot_test.cpp)
 vantage_add_test(core track_run track_run_test.cpp)
 vantage_add_test(core simulator_prefix simulator_prefix_test.cpp)
+vantage_add_test(core landmark_registration landmark_registration_test.cpp)
 
 # The core never sees a window: no GLFW, ImGui or OpenGL header anywhere under core/.
 add_test(NAME core/no_gui_includes
