@@ -25,6 +25,7 @@
 
 #include "core/authoring_session.h"
 #include "ui/frame_texture.h"
+#include "ui/landmark_thumbnails.h"
 #include "ui/vantage_ui.h"
 
 namespace {
@@ -139,6 +140,7 @@ int main(int argc, char** argv) {
 
   vantage::ui::VantageUi ui;
   vantage::ui::FrameTexture texture;
+  vantage::ui::LandmarkThumbnails thumbnails;
   uint64_t uploaded = 0;
   std::string title;
   int framesShown = 0;                // since the first source frame
@@ -164,7 +166,7 @@ int main(int argc, char** argv) {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
-    ui.draw(session, texture.id(), state.keys);
+    ui.draw(session, texture.id(), state.keys, &thumbnails);
     state.keys.clear();
     ImGui::Render();
     const double uiFrameMs =
@@ -180,7 +182,10 @@ int main(int argc, char** argv) {
     if (session.hasFrame()) {
       ++framesShown;
       if (!readyWritten && !readyFile.empty()) {
-        std::ofstream(readyFile) << session.frameIndex() << "\n";
+        // The frame, then where image pixel (-0.5, -0.5) is on screen and the screen px per
+        // image px: a script clicks at image pixels with these.
+        std::ofstream(readyFile) << session.frameIndex() << " " << ui.view().imageMinPx.x << " "
+                                 << ui.view().imageMinPx.y << " " << ui.view().imageScale << "\n";
         readyWritten = true;
       }
     }

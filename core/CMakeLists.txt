@@ -3,8 +3,11 @@
 add_library(vantage_core STATIC
   atomic_file.cpp
   atomic_file.h
+  authoring_landmarks.cpp
   authoring_session.cpp
   authoring_session.h
+  live_verification.cpp
+  live_verification.h
   base64.cpp
   base64.h
   calibration_assistant.cpp

@@ -83,6 +83,10 @@ void AuthoringSession::open(const std::string& path) {
   Site site = loadSite(sitePath);
 
   stopSource();
+  verification_.reset();
+  selectedLandmark_.reset();
+  suggestions_.clear();
+  landmarkMode_ = false;
   project_ = std::move(project);
   projectPath_ = projectPath;
   sitePath_ = sitePath;
@@ -335,6 +339,12 @@ void AuthoringSession::acceptFrame(RunnerFrame f) {
     history_.push_back(s);
   }
   samplesReceived_ += static_cast<int64_t>(f.sensor.size());
+  if (verification_) {
+    verification_->addSensor(f.sensor);
+    verification_->addFrame(f.step.frameTNs, f.step.image,
+                            f.step.truth ? std::optional<Mat3>(toMatrix(f.step.truth->R_VW))
+                                         : std::nullopt);
+  }
   const int64_t keepNs = static_cast<int64_t>(options_.sensorHistoryS * 1e9);
   const int64_t newest = std::max(f.step.frameTNs, history_.empty() ? 0 : history_.back().tNs);
   while (!history_.empty() && history_.front().tNs < newest - keepNs) history_.pop_front();
@@ -346,6 +356,7 @@ void AuthoringSession::acceptFrame(RunnerFrame f) {
 void AuthoringSession::update(double nowS) {
   RunnerFrame f;
   if (runner_ && runner_->takeNewest(f)) acceptFrame(std::move(f));
+  if (verification_) verification_->poll();
   autosave(nowS);
 }
 
@@ -355,6 +366,7 @@ bool AuthoringSession::waitForFrame(double nowS) {
   RunnerFrame f;
   if (!runner_->waitNewest(f, after)) return false;
   acceptFrame(std::move(f));
+  if (verification_) verification_->poll();
   autosave(nowS);
   return true;
 }
@@ -374,6 +386,7 @@ std::optional<Mat3> AuthoringSession::sensorAtFrame() const {
 void AuthoringSession::setSource(const SourceSettings& settings) {
   if (!isOpen()) return;
   stopSource();
+  verification_.reset();  // its sensor history would go back in time
   project_.source = settings;
   projectChanged_ = !projectPath_.empty();
   frame_ = RunnerFrame{};

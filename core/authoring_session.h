@@ -15,6 +15,8 @@
 
 #include "core/calibration_assistant.h"
 #include "core/head_pose_source.h"
+#include "core/landmark_selector.h"
+#include "core/live_verification.h"
 #include "core/project_file.h"
 #include "core/recent_files.h"
 #include "core/recovery_file.h"
@@ -32,6 +34,12 @@ struct AuthoringSessionOptions {
   bool startPaused = false;        // the source starts paused (tests step it)
   bool pacedSource = true;         // false: frames as fast as the source gives them
   std::string recentFilesPath = RecentFiles::defaultStorePath();  // "" keeps them in memory
+};
+
+// One azimuth sector of the coverage strip.
+struct CoverageSector {
+  double fromDeg = 0.0, toDeg = 0.0;  // azimuth, [-180, 180)
+  int landmarks = 0;                  // enabled landmarks in it
 };
 
 enum class WorkflowStage {
@@ -181,6 +189,59 @@ class AuthoringSession {
   const std::optional<CalibrationFit>& lastFit() const { return lastFit_; }
   void applyFit();  // one undo step
 
+  // --- landmarks (paper 3.2-3.3); they are captured at the calibrated orientation
+  // Landmarks mode: clicks in the image add landmarks and the arrows nudge the selected one.
+  bool landmarkMode() const { return landmarkMode_; }
+  void setLandmarkMode(bool on) { landmarkMode_ = on; }
+  // The clicked pixel refined: the strongest Shi-Tomasi corner within snapRadiusPx, at
+  // sub-pixel precision (cv::cornerSubPix); the click itself when none is near.
+  Vec2 refineLandmarkPixel(const Vec2& pixel, double snapRadiusPx = 4.0) const;
+  // Captures a landmark at `pixel` of the shown frame (refined when snap) and adds it: one
+  // undo step. The id, or nullopt with the reason in *why (not calibrated, near the border...).
+  std::optional<int> addLandmarkAt(const Vec2& pixel, bool snap = true, std::string* why = nullptr);
+  std::optional<int> selectedLandmark() const { return selectedLandmark_; }
+  void selectLandmark(std::optional<int> id) { selectedLandmark_ = id; }
+  const Landmark* landmark(int id) const;
+  // Where a landmark is seen in the shown frame at the calibrated orientation.
+  std::optional<Vec2> landmarkPixel(int id) const;
+  void removeLandmark(int id);
+  void renameLandmark(int id, const std::string& label);
+  void setLandmarkEnabled(int id, bool enabled);
+  // Captures the template again from the shown frame where the landmark is seen now.
+  bool recaptureLandmark(int id, std::string* why = nullptr);
+  // Moves the landmark by deltaPx in the shown frame and recaptures it there; consecutive
+  // nudges of one landmark are one undo step.
+  bool nudgeLandmark(int id, const Vec2& deltaPx, std::string* why = nullptr);
+  // Suggestions of the automatic selector on the shown frame (chosen to fill the azimuth
+  // sectors the existing landmarks leave empty); accepted ones become landmarks.
+  const std::vector<LandmarkCandidate>& suggestions() const { return suggestions_; }
+  int suggestLandmarks(int count);
+  std::optional<int> acceptSuggestion(size_t index);
+  void rejectSuggestion(size_t index);
+  void clearSuggestions() { suggestions_.clear(); }
+  // Enabled landmarks per azimuth sector (sectors of 360 / count deg from -180).
+  std::vector<CoverageSector> landmarkCoverage(int sectors) const;
+  // The azimuth span of the current view: centre and half width in degrees.
+  std::pair<double, double> viewAzimuthSpanDeg() const;
+
+  // --- export
+  // Writes the site file to `path` (atomically) after checking it as the runtime will
+  // (validateSite); throws SiteFileError naming every problem when it is not valid (nothing
+  // is written then). The document stays on its own path.
+  void exportSite(const std::string& path);
+
+  // --- live verification: the DriftCompensator on the shown frames
+  // Starts tracking the site's enabled landmarks (restarted with the current site); false
+  // with the reason when not calibrated or without landmarks.
+  bool startVerification(std::string* why = nullptr);
+  void stopVerification();
+  LiveVerification* verification() { return verification_.get(); }
+  const LiveVerification* verification() const { return verification_.get(); }
+  // The corrected orientation at the shown frame while verifying.
+  std::optional<Mat3> correctedR_VW() const;
+  // The wireframe at any orientation (e.g. the corrected one).
+  std::vector<Polyline2> overlayPolylinesAt(const Mat3& R_VW) const;
+
  private:
   struct PanoramaCache;
   void startSource();
@@ -218,6 +279,13 @@ class AuthoringSession {
   int landmarkPointId_ = 1000000;
   std::vector<CalibrationObservation> observations_;
   std::optional<CalibrationFit> lastFit_;
+
+  cv::Mat greyFrame() const;
+  std::optional<Landmark> captureAt(const Vec2& pixel, std::string* why) const;
+  bool landmarkMode_ = false;
+  std::optional<int> selectedLandmark_;
+  std::vector<LandmarkCandidate> suggestions_;
+  std::unique_ptr<LiveVerification> verification_;
 
   GuardedAction pending_ = GuardedAction::kNone;
   std::string pendingPath_;

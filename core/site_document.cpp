@@ -201,6 +201,23 @@ std::unique_ptr<SiteCommand> replaceLandmark(Landmark landmark) {
       [id](Site& s) -> Landmark& { return landmarkById(s, id); }, std::move(landmark));
 }
 
+std::unique_ptr<SiteCommand> nudgeLandmark(Landmark landmark) {
+  class NudgeLandmark : public ChangeCommand<Landmark> {
+   public:
+    using ChangeCommand<Landmark>::ChangeCommand;
+    bool absorb(const SiteCommand& next) override {
+      const auto* n = dynamic_cast<const NudgeLandmark*>(&next);
+      if (!n || n->value_.id != value_.id) return false;
+      value_ = n->value_;  // keep old_: undo returns to before the whole run
+      return true;
+    }
+  };
+  const int id = landmark.id;
+  return std::make_unique<NudgeLandmark>(
+      "Nudge landmark " + std::to_string(id),
+      [id](Site& s) -> Landmark& { return landmarkById(s, id); }, std::move(landmark));
+}
+
 std::unique_ptr<SiteCommand> renameLandmark(int id, std::string label) {
   return std::make_unique<ChangeCommand<std::string>>(
       "Rename landmark " + std::to_string(id) + " to '" + label + "'",

@@ -64,6 +64,8 @@ std::unique_ptr<SiteCommand> addLandmark(Landmark landmark);
 std::unique_ptr<SiteCommand> removeLandmark(int id);
 // Recapture or nudge: replaces the landmark with this id (template, direction, quality).
 std::unique_ptr<SiteCommand> replaceLandmark(Landmark landmark);
+// The same for an arrow-key nudge: consecutive nudges of one landmark merge into one step.
+std::unique_ptr<SiteCommand> nudgeLandmark(Landmark landmark);
 std::unique_ptr<SiteCommand> renameLandmark(int id, std::string label);
 std::unique_ptr<SiteCommand> setLandmarkEnabled(int id, bool enabled);
 std::unique_ptr<SiteCommand> setMatcher(const SiteMatcher& matcher);

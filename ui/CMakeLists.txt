@@ -24,6 +24,7 @@ add_library(vantage_ui STATIC
   image_view.cpp
   image_view.h
   keys.h
+  landmark_panel.cpp
   main_menu.cpp
   panels.h
   shortcuts.h
@@ -32,9 +33,11 @@ add_library(vantage_ui STATIC
   view_state.h
   vantage_ui.cpp
   vantage_ui.h
+  verification_panel.cpp
 )
 target_link_libraries(vantage_ui PUBLIC vantage_core PkgConfig::IMGUI PRIVATE vantage_warnings)
 
 # The one GL user: the frame texture, for the window.
-add_library(vantage_ui_gl STATIC frame_texture.cpp frame_texture.h)
+add_library(vantage_ui_gl STATIC frame_texture.cpp frame_texture.h landmark_thumbnails.cpp
+            landmark_thumbnails.h)
 target_link_libraries(vantage_ui_gl PUBLIC vantage_ui imgui_backends PRIVATE vantage_warnings)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace vantage::ui {
@@ -99,13 +100,28 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
                                               : session.sourceError().c_str());
   dl->AddRect(imageMin, imageMax, IM_COL32(90, 90, 90, 255));
 
+  view.imageMinPx = imageMin;
+  view.imageScale = scale;
+  const bool verifying = view.showVerification && session.verification();
   if (view.overlay.visible) {
     // The model beyond the image edges is not seen by the camera: clip to the image.
     dl->PushClipRect(imageMin, imageMax, true);
-    drawPolylines(dl, session.overlayPolylines(), imageMin, scale, overlayColour(view.overlay),
-                  view.overlay.thicknessPx);
+    if (!verifying) {
+      drawPolylines(dl, session.overlayPolylines(), imageMin, scale, overlayColour(view.overlay),
+                    view.overlay.thicknessPx);
+    } else {
+      // Paper Figure 6: the sensor alone (orange) against the drift-corrected orientation.
+      if (const auto R = session.calibratedR_VW(); R && view.drawUncorrected)
+        drawPolylines(dl, session.overlayPolylinesAt(*R), imageMin, scale,
+                      IM_COL32(255, 150, 0, 200), view.overlay.thicknessPx);
+      if (const auto R = session.correctedR_VW(); R && view.drawCorrected)
+        drawPolylines(dl, session.overlayPolylinesAt(*R), imageMin, scale,
+                      overlayColour(view.overlay), view.overlay.thicknessPx);
+    }
     dl->PopClipRect();
   }
+  if (verifying) drawMatches(session, dl, imageMin, scale);
+  else drawLandmarks(session, dl, imageMin, scale);
 
   // The image centre while aligning: the cue clicked is brought here.
   if (session.stage() == WorkflowStage::kAligning) {
@@ -132,10 +148,16 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
     const Vec2 px = toPixel(io.MousePos, imageMin, scale);
     if (session.stage() == WorkflowStage::kAligning) {
       session.centreCueAt(px);
+    } else if (session.landmarkMode()) {
+      landmarkClick(session, px, scale);
     } else if (io.KeyShift || session.pickedVertex() || !session.pickVertex(px)) {
       if (io.KeyShift) session.clearPickedVertex();  // a landmark, not a vertex
       session.addObservation(px);
     }
+  }
+  if (!note_.empty()) {
+    ImGui::SetCursorScreenPos(ImVec2(origin.x + 8, origin.y + 8));
+    ImGui::TextColored(ImVec4(1, 0.6f, 0.2f, 1), "%s", note_.c_str());
   }
   if (hovered && view.loupe) drawLoupe(session, texture, view, imageMin, scale, io.MousePos);
   if (hovered) {
@@ -144,6 +166,80 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
     ImGui::Text("px %.1f, %.1f   zoom %.2fx", px.x(), px.y(), view.zoom * fit);
   }
   ImGui::End();
+}
+
+void ImageView::landmarkClick(AuthoringSession& session, const Vec2& px, float scale) {
+  const double nearPx = 8.0 / scale;  // 8 screen px
+  for (size_t i = 0; i < session.suggestions().size(); ++i) {
+    if ((session.suggestions()[i].pixel - px).norm() < nearPx) {
+      session.acceptSuggestion(i);
+      note_.clear();
+      return;
+    }
+  }
+  for (const Landmark& lm : session.site().landmarks) {
+    const std::optional<Vec2> p = session.landmarkPixel(lm.id);
+    if (p && (*p - px).norm() < nearPx) {
+      session.selectLandmark(lm.id);
+      note_.clear();
+      return;
+    }
+  }
+  std::string why;
+  note_ = session.addLandmarkAt(px, true, &why) ? "" : "no landmark there: " + why;
+}
+
+void ImageView::drawLandmarks(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
+                              float scale) const {
+  const float half = 0.5f * static_cast<float>(session.site().matcher.templateSizePx) * scale;
+  for (const Landmark& lm : session.site().landmarks) {
+    const std::optional<Vec2> p = session.landmarkPixel(lm.id);
+    if (!p) continue;
+    const ImVec2 c = toScreen(*p, imageMin, scale);
+    const bool selected = session.selectedLandmark() == lm.id;
+    const ImU32 colour = !lm.enabled ? IM_COL32(150, 150, 150, 200)
+                         : selected  ? IM_COL32(255, 230, 0, 255)
+                                     : IM_COL32(0, 255, 120, 230);
+    dl->AddLine(ImVec2(c.x - 5, c.y), ImVec2(c.x + 5, c.y), colour);
+    dl->AddLine(ImVec2(c.x, c.y - 5), ImVec2(c.x, c.y + 5), colour);
+    if (session.landmarkMode() || selected)
+      dl->AddRect(ImVec2(c.x - half, c.y - half), ImVec2(c.x + half, c.y + half), colour, 0.0f, 0,
+                  selected ? 2.0f : 1.0f);
+    dl->AddText(ImVec2(c.x + 6, c.y + 4), colour, lm.label.c_str());
+  }
+  int n = 0;
+  for (const LandmarkCandidate& cand : session.suggestions()) {
+    const ImVec2 c = toScreen(cand.pixel, imageMin, scale);
+    dl->AddCircle(c, 9.0f, IM_COL32(0, 220, 255, 255), 0, 1.5f);
+    char label[16];
+    std::snprintf(label, sizeof label, "S%d", ++n);
+    dl->AddText(ImVec2(c.x + 10, c.y - 16), IM_COL32(0, 220, 255, 255), label);
+  }
+}
+
+void ImageView::drawMatches(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
+                            float scale) const {
+  const LiveVerification* v = session.verification();
+  if (!v || !v->lastResult()) return;
+  for (const LandmarkObservation& o : v->lastResult()->landmarks) {
+    if (!o.visible) continue;
+    // The search window: the roll-removed target's corners through its image axes.
+    const double w = 0.5 * o.targetSize.width, h = 0.5 * o.targetSize.height;
+    ImVec2 quad[4];
+    const Vec2 corners[4] = {{-w, -h}, {w, -h}, {w, h}, {-w, h}};
+    for (int i = 0; i < 4; ++i)
+      quad[i] = toScreen(o.predictedPx + o.axes * corners[i], imageMin, scale);
+    const ImU32 colour = o.used       ? IM_COL32(0, 255, 120, 230)
+                         : o.reliable ? IM_COL32(255, 80, 80, 230)
+                                      : IM_COL32(160, 160, 160, 200);
+    dl->AddPolyline(quad, 4, colour, ImDrawFlags_Closed, 1.0f);
+    const ImVec2 p = toScreen(o.predictedPx, imageMin, scale);
+    dl->AddLine(ImVec2(p.x - 5, p.y - 5), ImVec2(p.x + 5, p.y + 5), IM_COL32(255, 150, 0, 255));
+    dl->AddLine(ImVec2(p.x - 5, p.y + 5), ImVec2(p.x + 5, p.y - 5), IM_COL32(255, 150, 0, 255));
+    if (o.reliable) dl->AddCircle(toScreen(o.observedPx, imageMin, scale), 4.0f, colour, 0, 2.0f);
+    if (const Landmark* lm = session.landmark(o.id))
+      dl->AddText(ImVec2(quad[1].x + 2, quad[1].y), colour, lm->label.c_str());
+  }
 }
 
 void ImageView::drawLoupe(AuthoringSession& session, ImTextureID texture, const ViewState& view,

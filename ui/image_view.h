@@ -5,6 +5,8 @@
 
 #include <imgui.h>
 
+#include <string>
+
 #include "core/authoring_session.h"
 #include "ui/view_state.h"
 
@@ -17,6 +19,11 @@ class ImageView {
             ImVec2 size);
 
  private:
+  void landmarkClick(AuthoringSession& session, const Vec2& px, float scale);
+  void drawLandmarks(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
+                     float scale) const;
+  void drawMatches(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin, float scale) const;
+  std::string note_;  // why the last landmark click added nothing
   void drawLoupe(AuthoringSession& session, ImTextureID texture, const ViewState& view,
                  ImVec2 imageMin, float scale, ImVec2 mouse) const;
 };

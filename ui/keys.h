@@ -11,6 +11,7 @@ constexpr int kLeftBracket = 91;
 constexpr int kRightBracket = 93;
 constexpr int kEscape = 256;
 constexpr int kEnter = 257;
+constexpr int kDelete = 261;
 constexpr int kRight = 262;
 constexpr int kLeft = 263;
 constexpr int kDown = 264;

@@ -12,6 +12,7 @@ const char* kRecoveryPopup = "Recover unsaved work?";
 const char* kMessagePopup = "Message";
 const char* kOpenPopup = "Open";
 const char* kSaveAsPopup = "Save site as";
+const char* kExportPopup = "Export site file";
 
 }  // namespace
 
@@ -33,6 +34,8 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
     }
     if (ImGui::MenuItem("Save site as...", "Ctrl+Shift+S", false, session.isOpen()))
       view.saveAsDialog = true;
+    if (ImGui::MenuItem("Export site file...", "Ctrl+E", false, session.isOpen()))
+      view.exportDialog = true;
     ImGui::Separator();
     if (ImGui::MenuItem("Quit", "Ctrl+Q")) session.requestQuit();
     ImGui::EndMenu();
@@ -49,6 +52,9 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
   if (ImGui::BeginMenu("View")) {
     ImGui::MenuItem("Overlay", nullptr, &view.overlay.visible);
     ImGui::MenuItem("Loupe", "M", &view.loupe);
+    if (ImGui::MenuItem("Landmarks mode", "A", session.landmarkMode(), session.isOpen()))
+      session.setLandmarkMode(!session.landmarkMode());
+    ImGui::MenuItem("Verification", "V", &view.showVerification);
     if (ImGui::MenuItem("Fit image", "0")) {
       view.zoom = 1.0f;
       view.panPx = ImVec2(0, 0);
@@ -77,6 +83,39 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     ImGui::OpenPopup(kSaveAsPopup);
     std::snprintf(path_, sizeof path_, "%s", session.sitePath().c_str());
     view.saveAsDialog = false;
+  }
+  if (view.exportDialog) {
+    ImGui::OpenPopup(kExportPopup);
+    if (exportPath_[0] == '\0') {
+      const std::filesystem::path site(session.sitePath());
+      std::snprintf(exportPath_, sizeof exportPath_, "%s",
+                    (site.parent_path() / (site.stem().string() + "-export.json")).c_str());
+    }
+    exportError_.clear();
+    view.exportDialog = false;
+  }
+  placeNext();
+  if (ImGui::BeginPopupModal(kExportPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::TextUnformatted("The site file for the runtime, checked as it will load it.");
+    ImGui::SetNextItemWidth(560);
+    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+    const bool enter = ImGui::InputText("site file##export", exportPath_, sizeof exportPath_,
+                                        ImGuiInputTextFlags_EnterReturnsTrue);
+    if (!exportError_.empty())
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", exportError_.c_str());
+    if (ImGui::Button("Export") || enter) {
+      try {
+        session.exportSite(exportPath_);
+        session.report(std::string("exported ") + exportPath_ + " (" +
+                       std::to_string(session.site().landmarks.size()) + " landmarks)");
+        ImGui::CloseCurrentPopup();
+      } catch (const std::exception& e) {
+        exportError_ = std::string("not exported, the site is not valid:\n") + e.what();
+      }
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
   }
   placeNext();
   if (ImGui::BeginPopupModal(kOpenPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {

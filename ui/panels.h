@@ -53,6 +53,34 @@ class MainMenu {
 
  private:
   char path_[1024] = "";
+  char exportPath_[1024] = "";
+  std::string exportError_;
+  std::string message_;
+};
+
+// Paper 3.2-3.3: the landmarks (thumbnails, quality, rename, disable, delete, recapture),
+// the selector's suggestions and the azimuth coverage.
+class LandmarkPanel {
+ public:
+  void draw(AuthoringSession& session, ViewState& view, ThumbnailSource* thumbnails, ImVec2 pos,
+            ImVec2 size);
+
+ private:
+  void drawCoverage(const AuthoringSession& session);
+  char label_[128] = "";
+  int labelFor_ = -1;
+  int suggestCount_ = 6;
+  std::string message_;
+};
+
+// Live verification: the DriftCompensator on the current source, per-landmark scores and
+// residuals, the correction and the registration error over time, inject drift.
+class VerificationPanel {
+ public:
+  void draw(AuthoringSession& session, ViewState& view, ImVec2 pos, ImVec2 size);
+
+ private:
+  float injectDeg_ = 1.0f;
   std::string message_;
 };
 

@@ -7,7 +7,7 @@
 namespace vantage::ui {
 
 void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
-                     const std::vector<KeyEvent>& keys) {
+                     const std::vector<KeyEvent>& keys, ThumbnailSource* thumbnails) {
   const ImGuiIO& io = ImGui::GetIO();
   menu_.draw(session, view_);
   const float top = ImGui::GetFrameHeight();  // the main menu bar
@@ -16,11 +16,21 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
   const float bodyH = std::max(display.y - top - kStatusBarHeight, 100.0f);
 
   image_.draw(session, texture, view_, ImVec2(0, top), ImVec2(sideX, bodyH));
-  const float calH = bodyH * 0.49f, srcH = bodyH * 0.30f;
-  calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
-  source_.draw(session, view_, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, srcH));
-  assistant_.draw(session, ImVec2(sideX, top + calH + srcH),
-                  ImVec2(kSidePanelWidth, bodyH - calH - srcH));
+  if (view_.showVerification) {
+    // Verification: the matcher's view takes the whole side.
+    verificationPanel_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, bodyH));
+  } else if (session.landmarkMode()) {
+    const float calH = bodyH * 0.26f;
+    calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
+    landmarks_.draw(session, view_, thumbnails, ImVec2(sideX, top + calH),
+                    ImVec2(kSidePanelWidth, bodyH - calH));
+  } else {
+    const float calH = bodyH * 0.49f, srcH = bodyH * 0.30f;
+    calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
+    source_.draw(session, view_, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, srcH));
+    assistant_.draw(session, ImVec2(sideX, top + calH + srcH),
+                    ImVec2(kSidePanelWidth, bodyH - calH - srcH));
+  }
   status_.draw(session, ImVec2(0, display.y - kStatusBarHeight),
                ImVec2(display.x, kStatusBarHeight));
   drawHelpWindow(view_);
@@ -52,6 +62,7 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
     if (e.repeat) return;
     if (key == keys::letter('Q')) session.requestQuit();
     if (key == keys::letter('O')) view_.openDialog = true;
+    if (key == keys::letter('E') && session.isOpen()) view_.exportDialog = true;
     if (key == keys::letter('S')) {
       if (e.shift) {
         view_.saveAsDialog = true;
@@ -67,7 +78,26 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
   }
   // The rest act on the image: not while a dialog is up.
   if (ImGui::IsPopupOpen(nullptr, ImGuiPopupFlags_AnyPopupId) || !session.isOpen()) return;
-  if (session.stage() == WorkflowStage::kAligning) {
+  if (key == keys::letter('A') && !e.repeat) session.setLandmarkMode(!session.landmarkMode());
+  if (key == keys::letter('V') && !e.repeat) {
+    view_.showVerification = !view_.showVerification;
+    if (view_.showVerification && !session.verification()) {
+      std::string why;
+      if (!session.startVerification(&why)) session.report("cannot verify: " + why);
+    }
+  }
+  const std::optional<int> selected = session.selectedLandmark();
+  if (session.landmarkMode() && selected && session.stage() == WorkflowStage::kTuning &&
+      (key == keys::kLeft || key == keys::kRight || key == keys::kUp || key == keys::kDown)) {
+    // The arrows move the selected landmark (image v grows downwards).
+    const double step = e.shift ? 0.1 : 1.0;
+    const Vec2 d = key == keys::kLeft    ? Vec2(-step, 0)
+                   : key == keys::kRight ? Vec2(step, 0)
+                   : key == keys::kUp    ? Vec2(0, -step)
+                                         : Vec2(0, step);
+    std::string why;
+    if (!session.nudgeLandmark(*selected, d, &why)) session.report("nudge: " + why);
+  } else if (session.stage() == WorkflowStage::kAligning) {
     if (key == keys::kSpace && !e.repeat) session.capture();
   } else {
     const double step = e.shift ? 0.01 : 0.1;
@@ -87,6 +117,11 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
     if (key == keys::kHome) runner->seek(0);
   }
   if (e.repeat) return;
+  if (key == keys::kDelete && session.landmarkMode() && selected) session.removeLandmark(*selected);
+  if (key == keys::kEscape) {
+    session.selectLandmark(std::nullopt);
+    session.clearSuggestions();
+  }
   if (key == keys::letter('M')) view_.loupe = !view_.loupe;
   if (key == keys::k0) {
     view_.zoom = 1.0f;

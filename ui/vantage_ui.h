@@ -18,7 +18,9 @@ class VantageUi {
  public:
   // Between ImGui::NewFrame() and ImGui::Render(). texture: the current frame, or null;
   // keys: the key presses since the previous frame.
-  void draw(AuthoringSession& session, ImTextureID texture, const std::vector<KeyEvent>& keys = {});
+  // thumbnails: landmark template textures (null headless).
+  void draw(AuthoringSession& session, ImTextureID texture, const std::vector<KeyEvent>& keys = {},
+            ThumbnailSource* thumbnails = nullptr);
   ViewState& view() { return view_; }
 
   static constexpr float kSidePanelWidth = 400.0f;
@@ -34,6 +36,8 @@ class VantageUi {
   CalibrationPanel calibration_;
   SourcePanel source_;
   AssistantPanel assistant_;
+  LandmarkPanel landmarks_;
+  VerificationPanel verificationPanel_;
   StatusBar status_;
 };
 

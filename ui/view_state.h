@@ -4,6 +4,8 @@
 
 #include <imgui.h>
 
+#include <opencv2/core.hpp>
+
 namespace vantage::ui {
 
 struct OverlayStyle {
@@ -22,6 +24,23 @@ struct ViewState {
   bool showHelp = false;
   bool openDialog = false;
   bool saveAsDialog = false;
+  bool exportDialog = false;
+  // The verification view: the wireframe with and without the drift correction (paper
+  // Figure 6), the landmarks' search windows and matches.
+  bool showVerification = false;
+  bool drawCorrected = true;
+  bool drawUncorrected = true;
+  // Where the image was drawn in the last frame (screen px of pixel (-0.5, -0.5), screen px
+  // per image px): for scripted runs that click at image pixels.
+  ImVec2 imageMinPx{0.0f, 0.0f};
+  float imageScale = 1.0f;
+};
+
+// Thumbnails of landmark templates, provided by the window (GL textures); null headless.
+class ThumbnailSource {
+ public:
+  virtual ~ThumbnailSource() = default;
+  virtual ImTextureID thumbnail(int landmarkId, const cv::Mat& templ) = 0;
 };
 
 // The colour the overlay is drawn in, as ImGui packs it.

@@ -5,10 +5,20 @@
 //                          settings and seed: same mounting): phi_SV, psi_SV within 0.1 deg,
 //                          theta_SV as nudged, theta_TW by eq. (11)
 //   screenshot PNG         not blank, and overlay-coloured (magenta) pixels present
+//   corners DIR N          up to N strong, well spread corners of the hold's first frame
+//                          ("x y" per line; clicks in the tool snap to them)
+//   mounting DIR           the simulator's true mounting of the project's seed:
+//                          "ROLL PITCH AZIMUTH THETA_TW THETA_SV PANORAMA"
+//   landmarks SITE MIN     the site validates, is calibrated and has >= MIN enabled landmarks
+//   track SUMMARY BOUND    vantage-track's summary.json: corrected p99 below uncorrected p99
+//                          and below BOUND px
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "core/project_file.h"
@@ -93,6 +103,71 @@ int screenshot(const std::string& path) {
   return 0;
 }
 
+Simulator projectSimulator(const std::string& dir, double durationS) {
+  const std::string projectPath = dir + "/project.json";
+  const Project project = loadProject(projectPath);
+  const Site site = loadSite(resolveProjectPath(projectPath, project.sitePath));
+  SimulatorOptions o = simulatorOptionsFor(project.source.simulator, projectPath, site);
+  o.durationS = durationS;
+  return Simulator(o);
+}
+
+int corners(const std::string& dir, int count) {
+  Simulator sim = projectSimulator(dir, 1.0);
+  SourceStep step;
+  if (!sim.next(step)) return fail("the simulator gave no frame");
+  // Away from the border by the template, the search window and a margin.
+  constexpr int kMargin = 70;
+  cv::Mat mask = cv::Mat::zeros(step.image.size(), CV_8UC1);
+  mask(cv::Rect(kMargin, kMargin, step.image.cols - 2 * kMargin, step.image.rows - 2 * kMargin))
+      .setTo(255);
+  std::vector<cv::Point2f> found;
+  cv::goodFeaturesToTrack(step.image, found, count, 0.05, 70.0, mask, 5);
+  for (const cv::Point2f& c : found) std::printf("%.1f %.1f\n", c.x, c.y);
+  return found.size() >= 4 ? 0 : fail("fewer than 4 corners in the hold's view");
+}
+
+int mounting(const std::string& dir) {
+  const Simulator sim = projectSimulator(dir, 1.0);
+  const EulerZXY m = toEuler(sim.R_VS().transpose());
+  const Project project = loadProject(dir + "/project.json");
+  std::printf("%.9f %.9f %.9f %.9f %.9f %s\n", m.rollDeg, m.pitchDeg, m.azimuthDeg,
+              sim.thetaTWDeg(), sim.thetaSVDeg(),
+              findPanorama(project.source.simulator.panorama, dir + "/project.json").c_str());
+  return 0;
+}
+
+int landmarks(const std::string& path, int minCount) {
+  const std::vector<SiteProblem> problems = validateSite(path);
+  for (const SiteProblem& p : problems) std::fprintf(stderr, "%s\n", p.toString().c_str());
+  if (!problems.empty()) return fail(path + " does not validate");
+  const Site site = loadSite(path);
+  int enabled = 0;
+  for (const Landmark& lm : site.landmarks) enabled += lm.enabled;
+  std::printf("%s: calibrated %d, %d landmarks (%d enabled)\n", path.c_str(),
+              site.calibrationInfo.calibrated, static_cast<int>(site.landmarks.size()), enabled);
+  if (!site.calibrationInfo.calibrated) return fail("the exported site is not calibrated");
+  if (enabled < minCount) return fail("fewer than " + std::to_string(minCount) + " landmarks");
+  return 0;
+}
+
+int track(const std::string& summaryPath, double boundPx) {
+  std::ifstream in(summaryPath);
+  const nlohmann::json s = nlohmann::json::parse(in);
+  const double corrected = s.at("corrected").at("p99_px").get<double>();
+  const double uncorrected = s.at("uncorrected").at("p99_px").get<double>();
+  std::printf(
+      "vantage-track: %d frames, %d updates, %d landmarks; p99 of the per-frame mean error: "
+      "corrected %.3f px, uncorrected %.3f px (median %.3f / %.3f px, max %.3f / %.3f px)\n",
+      s.at("frames").get<int>(), s.at("updates").get<int>(), s.at("landmarks").get<int>(),
+      corrected, uncorrected, s["corrected"]["median_px"].get<double>(),
+      s["uncorrected"]["median_px"].get<double>(), s["corrected"]["max_px"].get<double>(),
+      s["uncorrected"]["max_px"].get<double>());
+  if (!(corrected < uncorrected)) return fail("the correction does not reduce the p99 error");
+  if (!(corrected < boundPx)) return fail("corrected p99 above " + std::to_string(boundPx) + " px");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,6 +176,10 @@ int main(int argc, char** argv) {
     if (cmd == "prepare" && argc == 3) return prepare(argv[2]);
     if (cmd == "verify" && argc == 4) return verify(argv[2], std::stod(argv[3]));
     if (cmd == "screenshot" && argc == 3) return screenshot(argv[2]);
+    if (cmd == "corners" && argc == 4) return corners(argv[2], std::stoi(argv[3]));
+    if (cmd == "mounting" && argc == 3) return mounting(argv[2]);
+    if (cmd == "landmarks" && argc == 4) return landmarks(argv[2], std::stoi(argv[3]));
+    if (cmd == "track" && argc == 4) return track(argv[2], std::stod(argv[3]));
     std::fprintf(stderr, "usage: %s prepare DIR | verify DIR THETA_SV | screenshot PNG\n", argv[0]);
     return 2;
   } catch (const std::exception& e) {
