@@ -79,6 +79,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000000));
   app.add_option("--ready-file", readyFile,
                  "write this file once the first source frame is shown (for scripted runs)");
+  std::string shotPrefix;
+  app.add_option("--shot-prefix", shotPrefix,
+                 "F12 saves the window as PREFIX-1.png, PREFIX-2.png... (for documentation)");
   CLI11_PARSE(app, argc, argv);
   const bool scripted = !screenshot.empty() || benchFrames > 0;
 
@@ -148,6 +151,7 @@ int main(int argc, char** argv) {
   const double startS = nowS();
   int exitCode = 0;
   bool readyWritten = false;
+  int shotsTaken = 0;
 
   while (!session.quitApproved()) {
     const auto frameStart = std::chrono::steady_clock::now();
@@ -166,6 +170,10 @@ int main(int argc, char** argv) {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
+    const bool shotRequested =
+        !shotPrefix.empty() && std::any_of(state.keys.begin(), state.keys.end(), [](const auto& k) {
+          return k.key == GLFW_KEY_F12 && !k.repeat;
+        });
     ui.draw(session, texture.id(), state.keys, &thumbnails);
     state.keys.clear();
     ImGui::Render();
@@ -179,6 +187,11 @@ int main(int argc, char** argv) {
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 
+    if (shotRequested) {
+      const std::string path = shotPrefix + "-" + std::to_string(++shotsTaken) + ".png";
+      if (saveScreenshot(w, h, path)) std::printf("vantage: saved %s\n", path.c_str());
+      std::fflush(stdout);
+    }
     if (session.hasFrame()) {
       ++framesShown;
       if (!readyWritten && !readyFile.empty()) {

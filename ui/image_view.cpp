@@ -120,8 +120,10 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
     }
     dl->PopClipRect();
   }
-  if (verifying) drawMatches(session, dl, imageMin, scale);
-  else drawLandmarks(session, dl, imageMin, scale);
+  if (verifying)
+    drawMatches(session, dl, imageMin, scale);
+  else
+    drawLandmarks(session, dl, imageMin, scale);
 
   // The image centre while aligning: the cue clicked is brought here.
   if (session.stage() == WorkflowStage::kAligning) {

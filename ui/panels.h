@@ -80,7 +80,6 @@ class VerificationPanel {
   void draw(AuthoringSession& session, ViewState& view, ImVec2 pos, ImVec2 size);
 
  private:
-  float injectDeg_ = 1.0f;
   std::string message_;
 };
 

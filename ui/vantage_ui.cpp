@@ -86,6 +86,8 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
       if (!session.startVerification(&why)) session.report("cannot verify: " + why);
     }
   }
+  if (key == keys::letter('D') && !e.repeat && view_.showVerification && session.verification())
+    session.verification()->injectDrift(view_.injectDriftDeg);
   const std::optional<int> selected = session.selectedLandmark();
   if (session.landmarkMode() && selected && session.stage() == WorkflowStage::kTuning &&
       (key == keys::kLeft || key == keys::kRight || key == keys::kUp || key == keys::kDown)) {

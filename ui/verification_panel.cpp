@@ -79,9 +79,9 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
   ImGui::SameLine();
   ImGui::Checkbox("uncorrected (orange)", &view.drawUncorrected);
   ImGui::SetNextItemWidth(120);
-  ImGui::SliderFloat("##inject", &injectDeg_, -3.0f, 3.0f, "%.2f deg");
+  ImGui::SliderFloat("##inject", &view.injectDriftDeg, -3.0f, 3.0f, "%.2f deg");
   ImGui::SameLine();
-  if (ImGui::Button("Inject azimuth drift")) v->injectDrift(injectDeg_);
+  if (ImGui::Button("Inject azimuth drift [D]")) v->injectDrift(view.injectDriftDeg);
 
   const DriftCorrection c = v->correction();
   const CompensatorStats st = v->stats();

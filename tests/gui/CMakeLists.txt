@@ -13,4 +13,11 @@ if(XVFB_RUN AND XDOTOOL)
                    $<TARGET_FILE:vantage_window_check>)
   set_tests_properties(gui/vantage_window PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
                        TIMEOUT 300)
+  # Landmarks clicked in the window, verification, export; then vantage-track on the export.
+  add_test(NAME gui/vantage_landmarks
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash
+                   ${CMAKE_CURRENT_SOURCE_DIR}/vantage_landmarks_test.sh $<TARGET_FILE:vantage>
+                   $<TARGET_FILE:vantage_window_check> $<TARGET_FILE:vantage-track>)
+  set_tests_properties(gui/vantage_landmarks PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
+                       TIMEOUT 400)
 endif()

@@ -10,8 +10,10 @@
 //   mounting DIR           the simulator's true mounting of the project's seed:
 //                          "ROLL PITCH AZIMUTH THETA_TW THETA_SV PANORAMA"
 //   landmarks SITE MIN     the site validates, is calibrated and has >= MIN enabled landmarks
-//   track SUMMARY BOUND    vantage-track's summary.json: corrected p99 below uncorrected p99
-//                          and below BOUND px
+//   track DIR BOUND IN_VIEW_BOUND  vantage-track's output: corrected p99 below the
+//                          uncorrected p99 and below BOUND px over the run, and below
+//                          IN_VIEW_BOUND px over the frames where a landmark was used
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,7 +21,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/project_file.h"
 #include "core/project_source.h"
@@ -151,20 +155,67 @@ int landmarks(const std::string& path, int minCount) {
   return 0;
 }
 
-int track(const std::string& summaryPath, double boundPx) {
-  std::ifstream in(summaryPath);
+// The p-quantile with linear interpolation between order statistics.
+double quantile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double k = p * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(k);
+  return i + 1 < v.size() ? v[i] + (k - static_cast<double>(i)) * (v[i + 1] - v[i]) : v[i];
+}
+
+std::vector<std::vector<std::string>> readCsv(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+size_t column(const std::vector<std::string>& header, const std::string& name) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  if (it == header.end()) throw std::runtime_error("no column " + name);
+  return static_cast<size_t>(it - header.begin());
+}
+
+// The whole run (summary.json), and the frames where the matcher used a landmark (where the
+// correction is measured rather than carried over from the last view of the landmarks).
+int track(const std::string& dir, double boundPx, double boundInViewPx) {
+  std::ifstream in(dir + "/summary.json");
   const nlohmann::json s = nlohmann::json::parse(in);
   const double corrected = s.at("corrected").at("p99_px").get<double>();
   const double uncorrected = s.at("uncorrected").at("p99_px").get<double>();
+  const auto orientation = readCsv(dir + "/orientation.csv");
+  const auto errors = readCsv(dir + "/errors.csv");
+  const size_t used = column(orientation[0], "used");
+  const size_t ec = column(errors[0], "corrected_mean_px"),
+               eu = column(errors[0], "uncorrected_mean_px");
+  std::vector<double> inViewC, inViewU;
+  for (size_t r = 1; r < orientation.size() && r < errors.size(); ++r) {
+    if (orientation[r].size() <= used || errors[r].size() <= std::max(ec, eu)) continue;
+    if (orientation[r][used].empty() || std::stoi(orientation[r][used]) == 0) continue;
+    if (errors[r][ec].empty() || errors[r][eu].empty()) continue;
+    inViewC.push_back(std::stod(errors[r][ec]));
+    inViewU.push_back(std::stod(errors[r][eu]));
+  }
+  const double inC = quantile(inViewC, 0.99), inU = quantile(inViewU, 0.99);
   std::printf(
       "vantage-track: %d frames, %d updates, %d landmarks; p99 of the per-frame mean error: "
-      "corrected %.3f px, uncorrected %.3f px (median %.3f / %.3f px, max %.3f / %.3f px)\n",
+      "corrected %.3f px, uncorrected %.3f px (median %.3f / %.3f px, max %.3f / %.3f px); "
+      "%zu frames with a landmark used: p99 corrected %.3f px, uncorrected %.3f px\n",
       s.at("frames").get<int>(), s.at("updates").get<int>(), s.at("landmarks").get<int>(),
       corrected, uncorrected, s["corrected"]["median_px"].get<double>(),
       s["uncorrected"]["median_px"].get<double>(), s["corrected"]["max_px"].get<double>(),
-      s["uncorrected"]["max_px"].get<double>());
+      s["uncorrected"]["max_px"].get<double>(), inViewC.size(), inC, inU);
   if (!(corrected < uncorrected)) return fail("the correction does not reduce the p99 error");
   if (!(corrected < boundPx)) return fail("corrected p99 above " + std::to_string(boundPx) + " px");
+  if (inViewC.size() < 100) return fail("fewer than 100 frames with a landmark used");
+  if (!(inC < boundInViewPx))
+    return fail("corrected p99 with landmarks in view above " + std::to_string(boundInViewPx));
   return 0;
 }
 
@@ -179,7 +230,7 @@ int main(int argc, char** argv) {
     if (cmd == "corners" && argc == 4) return corners(argv[2], std::stoi(argv[3]));
     if (cmd == "mounting" && argc == 3) return mounting(argv[2]);
     if (cmd == "landmarks" && argc == 4) return landmarks(argv[2], std::stoi(argv[3]));
-    if (cmd == "track" && argc == 4) return track(argv[2], std::stod(argv[3]));
+    if (cmd == "track" && argc == 5) return track(argv[2], std::stod(argv[3]), std::stod(argv[4]));
     std::fprintf(stderr, "usage: %s prepare DIR | verify DIR THETA_SV | screenshot PNG\n", argv[0]);
     return 2;
   } catch (const std::exception& e) {
