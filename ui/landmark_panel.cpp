@@ -47,7 +47,7 @@ void LandmarkPanel::drawCoverage(const AuthoringSession& session) {
                 IM_COL32(255, 230, 0, 255), 0.0f, 0, 2.0f);
   }
   ImGui::Dummy(ImVec2(w, h + 4));
-  ImGui::TextDisabled("+180 deg ... azimuth ... -180 deg; yellow: the current view");
+  ImGui::TextDisabled("azimuth +180 ... -180 deg; yellow: the current view");
 }
 
 void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSource* thumbnails,
@@ -66,9 +66,9 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
   if (ImGui::Button(view.showVerification ? "Hide verification [V]" : "Verify [V]"))
     view.showVerification = !view.showVerification;
   if (session.stage() == WorkflowStage::kAligning)
-    ImGui::TextColored(kWarn, "Calibrate first: landmarks are captured at the calibrated pose.");
+    ImGui::TextColored(kWarn, "Calibrate first (Space): captures need the calibrated pose.");
   else if (mode)
-    ImGui::TextDisabled("Click a textured point; arrows nudge the selected one (Shift: 0.1 px).");
+    ImGui::TextWrapped("Click a textured point; arrows nudge the selected one (Shift: 0.1 px).");
 
   drawCoverage(session);
 

@@ -64,6 +64,7 @@ while read -r px py; do
   xdotool click 1
   sleep 0.4
 done <"$work/corners.txt"
+xdotool mousemove --window "$win" 1100 790  # the loupe off the image for the screenshots
 sleep 0.5
 press F12  # the landmark view
 sleep 0.5

@@ -112,5 +112,93 @@ TEST(PanelsHeadless, EveryPanelRunsAndShortcutsDriveTheWorkflow) {
   }
 }
 
+// A left click at screen position `at`: pressed during one frame, released in the next.
+void click(HeadlessImGui& imgui, ui::VantageUi& ui, AuthoringSession& s, ImVec2 at) {
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = at;
+  imgui.frame(ui, s);  // hover first
+  io.MouseDown[0] = true;
+  imgui.frame(ui, s);
+  io.MouseDown[0] = false;
+  imgui.frame(ui, s);
+}
+
+TEST(PanelsHeadless, LandmarkAndVerificationPanelsDriveTheSession) {
+  test::TempDir dir;
+  test::useStateDir(dir);
+  AuthoringSessionOptions o;
+  o.startPaused = true;
+  o.recentFilesPath = "";
+  AuthoringSession s(o);
+  s.open(test::copyDemoProject(dir));
+  HeadlessImGui imgui;
+  ui::VantageUi ui;
+  while (s.frameIndex() < 10) {
+    s.runner()->step();
+    ASSERT_TRUE(s.waitForFrame(0.0)) << s.sourceError();
+  }
+  imgui.frame(ui, s, ui::keys::kSpace);
+  release(imgui, ui, s);
+  ASSERT_TRUE(s.site().calibrationInfo.calibrated);
+
+  // A switches to landmarks mode (the landmark panel replaces source and assistant).
+  imgui.frame(ui, s, ui::keys::letter('A'));
+  release(imgui, ui, s);
+  ASSERT_TRUE(s.landmarkMode());
+  // A click on the image at a textured pixel adds a landmark there (snapped).
+  const Vec2 pixel(400, 300);
+  const ui::ViewState& v = ui.view();
+  const auto screenOf = [&](const Vec2& p) {
+    return ImVec2(v.imageMinPx.x + (static_cast<float>(p.x()) + 0.5f) * v.imageScale,
+                  v.imageMinPx.y + (static_cast<float>(p.y()) + 0.5f) * v.imageScale);
+  };
+  click(imgui, ui, s, screenOf(s.refineLandmarkPixel(pixel)));
+  ASSERT_EQ(s.site().landmarks.size(), 1u);
+  const int id = s.site().landmarks[0].id;
+  EXPECT_EQ(s.selectedLandmark(), id);
+  const Vec2 p0 = *s.landmarkPixel(id);
+  EXPECT_LT((p0 - s.refineLandmarkPixel(pixel)).norm(), 0.6);  // within the click's rounding
+  // The arrows now nudge the landmark, not theta_SV.
+  const double thetaSV = s.site().calibration.thetaSVDeg;
+  imgui.frame(ui, s, ui::keys::kRight);
+  release(imgui, ui, s);
+  imgui.frame(ui, s, ui::keys::kDown, /*shift=*/true);
+  release(imgui, ui, s);
+  EXPECT_LT((*s.landmarkPixel(id) - (p0 + Vec2(1.0, 0.1))).norm(), 0.02);
+  EXPECT_EQ(s.site().calibration.thetaSVDeg, thetaSV);
+  // A click on the landmark selects it rather than adding another.
+  s.selectLandmark(std::nullopt);
+  click(imgui, ui, s, screenOf(*s.landmarkPixel(id)));
+  EXPECT_EQ(s.selectedLandmark(), id);
+  EXPECT_EQ(s.site().landmarks.size(), 1u);
+  ASSERT_GT(s.suggestLandmarks(4), 0);
+  for (int i = 0; i < 5; ++i) imgui.frame(ui, s);
+  while (!s.suggestions().empty()) s.acceptSuggestion(0);
+
+  // V starts the verification view; the matcher's results reach the panel; D injects drift.
+  imgui.frame(ui, s, ui::keys::letter('V'));
+  release(imgui, ui, s);
+  ASSERT_TRUE(ui.view().showVerification);
+  ASSERT_NE(s.verification(), nullptr);
+  for (int i = 0; i < 10; ++i) {
+    s.runner()->step();
+    ASSERT_TRUE(s.waitForFrame(0.0));
+    s.verification()->flush();
+    s.update(0.0);
+    EXPECT_GT(imgui.frame(ui, s)->TotalVtxCount, 1000);
+  }
+  ASSERT_TRUE(s.verification()->lastResult());
+  const double before = s.verification()->correction().azimuthDeg;
+  imgui.frame(ui, s, ui::keys::letter('D'));
+  release(imgui, ui, s);
+  EXPECT_NEAR(s.verification()->correction().azimuthDeg - before, ui.view().injectDriftDeg, 0.05);
+
+  // Ctrl+E asks for the export dialog, which the next frame opens.
+  imgui.frame(ui, s, ui::keys::letter('E'), false, /*ctrl=*/true);
+  EXPECT_TRUE(ui.view().exportDialog);
+  imgui.frame(ui, s);
+  EXPECT_FALSE(ui.view().exportDialog);
+}
+
 }  // namespace
 }  // namespace vantage
