@@ -341,9 +341,9 @@ void AuthoringSession::acceptFrame(RunnerFrame f) {
   samplesReceived_ += static_cast<int64_t>(f.sensor.size());
   if (verification_) {
     verification_->addSensor(f.sensor);
-    verification_->addFrame(f.step.frameTNs, f.step.image,
-                            f.step.truth ? std::optional<Mat3>(toMatrix(f.step.truth->R_VW))
-                                         : std::nullopt);
+    verification_->addFrame(
+        f.step.frameTNs, f.step.image,
+        f.step.truth ? std::optional<Mat3>(toMatrix(f.step.truth->R_VW)) : std::nullopt);
   }
   const int64_t keepNs = static_cast<int64_t>(options_.sensorHistoryS * 1e9);
   const int64_t newest = std::max(f.step.frameTNs, history_.empty() ? 0 : history_.back().tNs);

@@ -20,8 +20,7 @@ class ImageView {
 
  private:
   void landmarkClick(AuthoringSession& session, const Vec2& px, float scale);
-  void drawLandmarks(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
-                     float scale) const;
+  void drawLandmarks(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin, float scale) const;
   void drawMatches(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin, float scale) const;
   std::string note_;  // why the last landmark click added nothing
   void drawLoupe(AuthoringSession& session, ImTextureID texture, const ViewState& view,
