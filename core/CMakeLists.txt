@@ -6,8 +6,6 @@ add_library(vantage_core STATIC
   authoring_landmarks.cpp
   authoring_session.cpp
   authoring_session.h
-  live_verification.cpp
-  live_verification.h
   base64.cpp
   base64.h
   calibration_assistant.cpp
@@ -36,6 +34,8 @@ add_library(vantage_core STATIC
   landmark_selector.h
   live_source.cpp
   live_source.h
+  live_verification.cpp
+  live_verification.h
   message_text.h
   panorama.cpp
   panorama.h

@@ -334,10 +334,17 @@ void AuthoringSession::stopSource() { runner_.reset(); }
 std::string AuthoringSession::sourceError() const { return runner_ ? runner_->error() : ""; }
 
 void AuthoringSession::acceptFrame(RunnerFrame f) {
+  bool wentBack = false;
   for (const SensorSample& s : f.sensor) {
-    if (!history_.empty() && s.tNs <= history_.back().tNs) history_.clear();  // a seek back
+    if (!history_.empty() && s.tNs <= history_.back().tNs) {
+      history_.clear();  // a seek back
+      wentBack = true;
+    }
     history_.push_back(s);
   }
+  // The compensator takes samples in time order only: after a seek back (or a recording's
+  // loop) it starts again with the same site.
+  if (wentBack && verification_) verification_ = std::make_unique<LiveVerification>(site());
   samplesReceived_ += static_cast<int64_t>(f.sensor.size());
   if (verification_) {
     verification_->addSensor(f.sensor);

@@ -254,6 +254,16 @@ TEST(AuthoringLandmarks, LiveVerificationTracksAndPullsInjectedDriftBack) {
   EXPECT_LT(std::abs(v.correction().azimuthDeg), 0.05);
   EXPECT_LT(v.history().back().corrected->meanPx, 0.5);
   EXPECT_LT(rotationAngleDeg(*s.correctedR_VW(), *s.frameTruthR_VW()), 0.05);
+
+  // A seek back restarts the tracking (its sensor history would go back in time).
+  s.runner()->seek(5);
+  while (s.frameIndex() != 5) ASSERT_TRUE(s.waitForFrame(0.0));
+  ASSERT_NE(s.verification(), nullptr);
+  EXPECT_LE(s.verification()->history().size(), 1u);
+  run(5);
+  ASSERT_TRUE(s.verification()->lastResult());
+  EXPECT_GT(s.verification()->lastResult()->used, 2);
+  EXPECT_LT(s.verification()->history().back().corrected->meanPx, 0.5);
 }
 
 }  // namespace
