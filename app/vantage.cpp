@@ -25,6 +25,7 @@
 
 #include "core/authoring_session.h"
 #include "ui/frame_texture.h"
+#include "ui/landmark_thumbnails.h"
 #include "ui/vantage_ui.h"
 
 namespace {
@@ -78,6 +79,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000000));
   app.add_option("--ready-file", readyFile,
                  "write this file once the first source frame is shown (for scripted runs)");
+  std::string shotPrefix;
+  app.add_option("--shot-prefix", shotPrefix,
+                 "F12 saves the window as PREFIX-1.png, PREFIX-2.png... (for documentation)");
   CLI11_PARSE(app, argc, argv);
   const bool scripted = !screenshot.empty() || benchFrames > 0;
 
@@ -139,6 +143,7 @@ int main(int argc, char** argv) {
 
   vantage::ui::VantageUi ui;
   vantage::ui::FrameTexture texture;
+  vantage::ui::LandmarkThumbnails thumbnails;
   uint64_t uploaded = 0;
   std::string title;
   int framesShown = 0;                // since the first source frame
@@ -146,6 +151,7 @@ int main(int argc, char** argv) {
   const double startS = nowS();
   int exitCode = 0;
   bool readyWritten = false;
+  int shotsTaken = 0;
 
   while (!session.quitApproved()) {
     const auto frameStart = std::chrono::steady_clock::now();
@@ -164,7 +170,11 @@ int main(int argc, char** argv) {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
-    ui.draw(session, texture.id(), state.keys);
+    const bool shotRequested =
+        !shotPrefix.empty() && std::any_of(state.keys.begin(), state.keys.end(), [](const auto& k) {
+          return k.key == GLFW_KEY_F12 && !k.repeat;
+        });
+    ui.draw(session, texture.id(), state.keys, &thumbnails);
     state.keys.clear();
     ImGui::Render();
     const double uiFrameMs =
@@ -177,10 +187,18 @@ int main(int argc, char** argv) {
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 
+    if (shotRequested) {
+      const std::string path = shotPrefix + "-" + std::to_string(++shotsTaken) + ".png";
+      if (saveScreenshot(w, h, path)) std::printf("vantage: saved %s\n", path.c_str());
+      std::fflush(stdout);
+    }
     if (session.hasFrame()) {
       ++framesShown;
       if (!readyWritten && !readyFile.empty()) {
-        std::ofstream(readyFile) << session.frameIndex() << "\n";
+        // The frame, then where image pixel (-0.5, -0.5) is on screen and the screen px per
+        // image px: a script clicks at image pixels with these.
+        std::ofstream(readyFile) << session.frameIndex() << " " << ui.view().imageMinPx.x << " "
+                                 << ui.view().imageMinPx.y << " " << ui.view().imageScale << "\n";
         readyWritten = true;
       }
     }

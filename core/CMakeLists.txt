@@ -3,6 +3,7 @@
 add_library(vantage_core STATIC
   atomic_file.cpp
   atomic_file.h
+  authoring_landmarks.cpp
   authoring_session.cpp
   authoring_session.h
   base64.cpp
@@ -33,6 +34,8 @@ add_library(vantage_core STATIC
   landmark_selector.h
   live_source.cpp
   live_source.h
+  live_verification.cpp
+  live_verification.h
   message_text.h
   panorama.cpp
   panorama.h
