@@ -421,6 +421,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "\n");
       std::vector<LandmarkCandidate> chosen = chooseLandmarks(candidates, options, s.landmarks);
       if (chosen.empty()) throw CliError("no usable landmark found in the frames looked at");
+      // Spares, chosen around the first choice, take the place of landmarks that cannot be
+      // registered again (never seen while the correction was current).
+      std::vector<Landmark> taken = s.landmarks;
+      for (const LandmarkCandidate& c : chosen) taken.push_back(c.landmark);
+      std::vector<LandmarkCandidate> spares = chooseLandmarks(candidates, options, taken);
+      const size_t primaries = chosen.size();
+      chosen.insert(chosen.end(), spares.begin(), spares.end());
       int id = s.nextLandmarkId();
       for (LandmarkCandidate& c : chosen) {
         c.landmark.id = id++;
@@ -429,14 +436,46 @@ int main(int argc, char** argv) {
       RegistrationReport reg;
       const std::vector<Landmark> registered =
           registerLandmarksInOrder(s, rec, chosen, frame, &reg);
+      std::vector<bool> used(chosen.size(), false);
+      std::vector<Landmark> keep;
+      for (size_t i = 0; i < primaries; ++i) {
+        size_t pick = i;
+        if (!reg.registeredFlags[i]) {  // the registered spare nearest in azimuth
+          pick = chosen.size();
+          double nearestDeg = 360.0;
+          const double az = directionAzimuthDeg(chosen[i].landmark.directionC0);
+          for (size_t j = primaries; j < chosen.size(); ++j) {
+            if (used[j] || !reg.registeredFlags[j]) continue;
+            const double d =
+                std::abs(angleDiffDeg(directionAzimuthDeg(chosen[j].landmark.directionC0), az));
+            if (d < nearestDeg) {
+              nearestDeg = d;
+              pick = j;
+            }
+          }
+          if (pick == chosen.size()) continue;
+        }
+        used[pick] = true;
+        // A spare may be a primary's own point, first seen elsewhere with another error.
+        const Vec3 d = registered[pick].directionC0;
+        const bool apart = std::all_of(keep.begin(), keep.end(), [&](const Landmark& k) {
+          return radToDeg(std::acos(std::clamp(k.directionC0.dot(d), -1.0, 1.0))) >=
+                 options.minSeparationDeg;
+        });
+        if (apart) keep.push_back(registered[pick]);
+      }
       std::printf(
-          "registered in time order: %d again at the corrected orientation, %d kept "
-          "as first captured, largest shift %.3f deg, %d helper landmarks\n",
-          reg.registered, reg.failed, reg.largestShiftDeg, reg.helpers);
-      for (const Landmark& lm : registered) doc.execute(commands::addLandmark(lm));
-      std::printf("added %zu landmarks (of %zu candidates in %d frames)%s\n", chosen.size(),
+          "registered in time order: %d of %zu (with %zu spares) again at the corrected "
+          "orientation, largest shift %.3f deg, %d helper landmarks; %zu kept\n",
+          reg.registered, chosen.size(), chosen.size() - primaries, reg.largestShiftDeg,
+          reg.helpers, keep.size());
+      if (keep.empty()) throw CliError("no landmark could be registered along the recording");
+      std::sort(keep.begin(), keep.end(),
+                [](const Landmark& x, const Landmark& y) { return x.id < y.id; });
+      for (const Landmark& lm : keep) doc.execute(commands::addLandmark(lm));
+      std::printf("added %zu landmarks (of %zu candidates in %d frames)%s\n", keep.size(),
                   candidates.size(), looked,
-                  static_cast<int>(chosen.size()) < count ? ": fewer than asked" : "");
+                  static_cast<int>(keep.size()) < count ? ": fewer than asked" : "");
       for (const Landmark& lm : doc.site().landmarks) printLandmark(lm);
     }
     if (doc.dirty()) saveSite(doc.site(), site);

@@ -13,6 +13,7 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
                                                const std::vector<LandmarkCandidate>& chosen,
                                                int64_t fromFrame, RegistrationReport* report) {
   RegistrationReport rep;
+  rep.registeredFlags.assign(chosen.size(), false);
   std::vector<Landmark> out;
   out.reserve(chosen.size());
   for (const LandmarkCandidate& c : chosen) out.push_back(c.landmark);
@@ -52,7 +53,8 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
     TangentFrame tangent;
   };
   std::vector<Pending> pending;
-  const int wideHalfPx = tracker.reacquireHalfRangePx;
+  // The first capture may be off by degrees (a MEMS gyro's 1% scale factor): search wide.
+  const int wideHalfPx = std::max(2 * tracker.reacquireHalfRangePx, 100);
   auto locate = [&](const Landmark& lm, const TangentFrame& tangent, const cv::Mat& image,
                     const Mat3& R, Vec2& pixel) {
     const PatchGeometry g = patchGeometry(camera, tangent, R);
@@ -79,6 +81,7 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
         radToDeg(std::acos(std::clamp(again->directionC0.dot(lm.directionC0), -1.0, 1.0))));
     lm = *again;
     ++rep.registered;
+    rep.registeredFlags[index] = true;
     corrector.addLandmark(lm);
     return true;
   };
@@ -144,7 +147,7 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
       if (auto tangent = TangentFrame::of(out[i].directionC0)) pending.push_back({i, *tangent});
     }
   }
-  // What never met a current frame keeps its first capture.
+  // What never met a current frame keeps its first capture (and a false flag).
   rep.failed = static_cast<int>(pending.size());
   if (report) *report = rep;
   return out;

@@ -22,14 +22,16 @@ namespace vantage {
 
 struct RegistrationReport {
   int registered = 0;
-  int failed = 0;              // could not be captured again at the corrected orientation
-  int helpers = 0;             // helper landmarks registered to carry the chain
-  double largestShiftDeg = 0;  // largest change of a landmark's direction
+  int failed = 0;                     // could not be captured again at the corrected orientation
+  int helpers = 0;                    // helper landmarks registered to carry the chain
+  double largestShiftDeg = 0;         // largest change of a landmark's direction
+  std::vector<bool> registeredFlags;  // per chosen landmark: registered again
 };
 
 // Re-captures `chosen` (candidates found in `recording` with frameIndex set) in frame order,
 // replaying frames from fromFrame (the calibration frame) with the site's calibration and
-// its existing landmarks. Candidates that cannot be captured again keep their first capture.
+// its existing landmarks. Candidates that cannot be captured again keep their first capture
+// and are flagged in the report: they disagree with the others and should not be used.
 // Returns the landmarks in the order of `chosen`.
 std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording& recording,
                                                const std::vector<LandmarkCandidate>& chosen,
