@@ -22,6 +22,9 @@ vantage_add_test(core recovery_file recovery_file_test.cpp)
 vantage_add_test(core live_source live_source_test.cpp)
 vantage_add_test(core error_stats error_stats_test.cpp)
 vantage_add_test(core svg_plot svg_plot_test.cpp)
+# GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
+# its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
+set_source_files_properties(svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 vantage_add_test(core track_run track_run_test.cpp)
 vantage_add_test(core simulator_prefix simulator_prefix_test.cpp)
 vantage_add_test(core landmark_registration landmark_registration_test.cpp)
