@@ -20,6 +20,9 @@ vantage_add_test(core template_matcher template_matcher_test.cpp)
 vantage_add_test(core project_file project_file_test.cpp)
 vantage_add_test(core recovery_file recovery_file_test.cpp)
 vantage_add_test(core live_source live_source_test.cpp)
+# Opening a device index probes every capture backend; OpenCV's gphoto2 backend leaks in
+# libgphoto2's USB scan (LeakSanitizer sees it). The test is about V4L2 and files.
+set_property(TEST core/live_source APPEND PROPERTY ENVIRONMENT "OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0")
 vantage_add_test(core error_stats error_stats_test.cpp)
 vantage_add_test(core svg_plot svg_plot_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
