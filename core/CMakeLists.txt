@@ -26,6 +26,7 @@ add_library(vantage_core STATIC
   head_motion.h
   head_pose_source.cpp
   head_pose_source.h
+  json_text.h
   landmark.cpp
   landmark.h
   landmark_registration.cpp

@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "core/atomic_file.h"
+#include "core/json_text.h"
 #include "core/message_text.h"
 #include "core/sensor_model.h"
 
@@ -33,27 +34,6 @@ using ojson = nlohmann::ordered_json;
 
 // A project file is a few hundred bytes; anything this big is not one.
 constexpr size_t kMaxProjectBytes = size_t{1} << 20;
-
-const char* typeName(const json& v) {
-  switch (v.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-    case json::value_t::number_float:
-      return "a number";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::object:
-      return "an object";
-    default:
-      return "an unexpected value";
-  }
-}
 
 std::string numberOf(const json& v) {
   if (v.is_number_unsigned()) return std::to_string(v.get<uint64_t>());
@@ -85,7 +65,7 @@ class Reader {
   const json* object(const json& obj, const std::string& ptr, const char* key, bool required) {
     const json* v = member(obj, ptr, key, required);
     if (v && !v->is_object()) {
-      fail(ptr + "/" + key, std::string("expected an object, got ") + typeName(*v));
+      fail(ptr + "/" + key, std::string("expected an object, got ") + jsonTypeName(*v));
       return nullptr;
     }
     return v;
@@ -97,7 +77,7 @@ class Reader {
     const json* v = member(obj, ptr, key, required);
     if (!v) return;
     if (!v->is_string()) {
-      fail(ptr + "/" + key, std::string("expected a string, got ") + typeName(*v));
+      fail(ptr + "/" + key, std::string("expected a string, got ") + jsonTypeName(*v));
     } else if (!allowEmpty && v->get_ref<const std::string&>().empty()) {
       fail(ptr + "/" + key, "expected a non-empty string");
     } else {
@@ -115,7 +95,7 @@ class Reader {
     } else if (v->is_number()) {
       fail(ptr + "/" + key, "expected an unsigned integer, got " + numberOf(*v));
     } else {
-      fail(ptr + "/" + key, std::string("expected an unsigned integer, got ") + typeName(*v));
+      fail(ptr + "/" + key, std::string("expected an unsigned integer, got ") + jsonTypeName(*v));
     }
   }
 
@@ -125,7 +105,7 @@ class Reader {
                           (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
     if (!integral) {
       fail(ptr, std::string("expected an integer, got ") +
-                    (v.is_number() ? numberOf(v) : std::string(typeName(v))));
+                    (v.is_number() ? numberOf(v) : std::string(jsonTypeName(v))));
       return std::nullopt;
     }
     bool tooBig = false;
@@ -154,7 +134,7 @@ class Reader {
     const json* v = member(obj, ptr, key, false);
     if (!v) return;
     if (!v->is_number()) {
-      fail(ptr + "/" + key, std::string("expected a number, got ") + typeName(*v));
+      fail(ptr + "/" + key, std::string("expected a number, got ") + jsonTypeName(*v));
       return;
     }
     const double d = v->get<double>();
@@ -191,7 +171,7 @@ void readSimulator(Reader& r, const json& source, SimulatorSettings& s) {
   if (const json* v = r.member(*sim, ptr, "sensor_profile", false)) {
     const std::vector<std::string> names = sensorProfileNames();
     if (!v->is_string()) {
-      r.fail(ptr + "/sensor_profile", std::string("expected a string, got ") + typeName(*v));
+      r.fail(ptr + "/sensor_profile", std::string("expected a string, got ") + jsonTypeName(*v));
     } else if (std::find(names.begin(), names.end(), v->get<std::string>()) == names.end()) {
       std::string known;
       for (const std::string& n : names) known += (known.empty() ? "\"" : ", \"") + n + "\"";
@@ -211,7 +191,7 @@ void readSimulator(Reader& r, const json& source, SimulatorSettings& s) {
   if (s.tiltErrorDeg > 30) r.fail(ptr + "/tilt_error_deg", "expected at most 30 deg");
   if (const json* v = r.member(*sim, ptr, "manual_head", false)) {
     if (!v->is_boolean())
-      r.fail(ptr + "/manual_head", std::string("expected true or false, got ") + typeName(*v));
+      r.fail(ptr + "/manual_head", std::string("expected true or false, got ") + jsonTypeName(*v));
     else
       s.manualHead = v->get<bool>();
   }
@@ -228,7 +208,7 @@ void readLive(Reader& r, const json& source, LiveSourceOptions& live) {
       }
     } else if (!v->is_string()) {
       r.fail(ptr + "/camera",
-             std::string("expected a device index or a path/URL string, got ") + typeName(*v));
+             std::string("expected a device index or a path/URL string, got ") + jsonTypeName(*v));
     } else if (v->get_ref<const std::string&>().empty()) {
       r.fail(ptr + "/camera", "expected a device index or a path/URL, got an empty string");
     } else {
@@ -257,7 +237,7 @@ void readSource(Reader& r, const json& doc, SourceSettings& source) {
   if (!s) return;
   if (const json* kind = r.member(*s, "/source", "kind", true)) {
     if (!kind->is_string()) {
-      r.fail("/source/kind", std::string("expected a string, got ") + typeName(*kind));
+      r.fail("/source/kind", std::string("expected a string, got ") + jsonTypeName(*kind));
     } else {
       const std::string& k = kind->get_ref<const std::string&>();
       if (k == "simulator") {
@@ -283,7 +263,7 @@ void readSource(Reader& r, const json& doc, SourceSettings& source) {
 Project readDocument(Reader& r, const json& doc) {
   Project project;
   if (!doc.is_object()) {
-    r.fail("", std::string("expected an object, got ") + typeName(doc));
+    r.fail("", std::string("expected an object, got ") + jsonTypeName(doc));
     return project;
   }
   const json* format = r.member(doc, "", "format", true);
@@ -291,7 +271,7 @@ Project readDocument(Reader& r, const json& doc) {
   if (!format->is_string() || format->get<std::string>() != kProjectFormatName) {
     r.fail("/format", std::string("expected \"") + kProjectFormatName + "\", got " +
                           (format->is_string() ? inQuotes(format->get<std::string>())
-                                               : std::string(typeName(*format))) +
+                                               : std::string(jsonTypeName(*format))) +
                           ": not a Vantage project file");
     return project;
   }
@@ -310,13 +290,13 @@ Project readDocument(Reader& r, const json& doc) {
   r.text(doc, "", "site", true, false, project.sitePath);
   if (const json* models = r.member(doc, "", "models", false)) {
     if (!models->is_array()) {
-      r.fail("/models", std::string("expected an array, got ") + typeName(*models));
+      r.fail("/models", std::string("expected an array, got ") + jsonTypeName(*models));
     } else {
       for (size_t i = 0; i < models->size(); ++i) {
         const json& m = (*models)[i];
         const std::string ptr = "/models/" + std::to_string(i);
         if (!m.is_string()) {
-          r.fail(ptr, std::string("expected a path string, got ") + typeName(m));
+          r.fail(ptr, std::string("expected a path string, got ") + jsonTypeName(m));
         } else if (m.get_ref<const std::string&>().empty()) {
           r.fail(ptr, "expected a path, got an empty string");
         } else {

@@ -22,6 +22,7 @@
 #include <utility>
 
 #include "core/base64.h"
+#include "core/json_text.h"
 #include "core/sha256.h"
 
 #ifndef VANTAGE_VERSION
@@ -122,27 +123,6 @@ std::string fmt(double v) {
 double azimuthOfDeg(const Vec3& d) { return wrapDeg(radToDeg(std::atan2(-d.x(), -d.z()))); }
 double elevationOfDeg(const Vec3& d) {
   return radToDeg(std::asin(std::clamp(d.y() / d.norm(), -1.0, 1.0)));
-}
-
-const char* typeName(const json& v) {
-  switch (v.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-    case json::value_t::number_float:
-      return "a number";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::object:
-      return "an object";
-    default:
-      return "an unexpected value";
-  }
 }
 
 // True for well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF),
@@ -361,7 +341,7 @@ class Node {
   Node asObject() const {
     if (!v_) return {};
     if (!v_->is_object()) {
-      fail(std::string("expected an object, got ") + typeName(*v_));
+      fail(std::string("expected an object, got ") + jsonTypeName(*v_));
       return {};
     }
     return *this;
@@ -370,7 +350,7 @@ class Node {
   Node asArray(size_t maxSize, const char* what) const {
     if (!v_) return {};
     if (!v_->is_array()) {
-      fail(std::string("expected an array, got ") + typeName(*v_));
+      fail(std::string("expected an array, got ") + jsonTypeName(*v_));
       return {};
     }
     if (v_->size() > maxSize) {
@@ -383,7 +363,7 @@ class Node {
   std::optional<double> asNumber() const {
     if (!v_) return std::nullopt;
     if (!v_->is_number()) {
-      fail(std::string("expected a number, got ") + typeName(*v_));
+      fail(std::string("expected a number, got ") + jsonTypeName(*v_));
       return std::nullopt;
     }
     const double d = v_->get<double>();
@@ -414,7 +394,7 @@ class Node {
       if (!(std::fabs(d) < 9.2e18)) return outOfRange(fmt(d), lo, hi);
       i = static_cast<int64_t>(d);
     } else {
-      fail(std::string("expected an integer, got ") + typeName(*v_));
+      fail(std::string("expected an integer, got ") + jsonTypeName(*v_));
       return std::nullopt;
     }
     if (i < lo || i > hi) return outOfRange(std::to_string(i), lo, hi);
@@ -423,7 +403,7 @@ class Node {
   std::optional<bool> asBool() const {
     if (!v_) return std::nullopt;
     if (!v_->is_boolean()) {
-      fail(std::string("expected true or false, got ") + typeName(*v_));
+      fail(std::string("expected true or false, got ") + jsonTypeName(*v_));
       return std::nullopt;
     }
     return v_->get<bool>();
@@ -431,7 +411,7 @@ class Node {
   std::optional<std::string> asText(size_t maxBytes) const {
     if (!v_) return std::nullopt;
     if (!v_->is_string()) {
-      fail(std::string("expected a string, got ") + typeName(*v_));
+      fail(std::string("expected a string, got ") + jsonTypeName(*v_));
       return std::nullopt;
     }
     const std::string& s = v_->get_ref<const std::string&>();
@@ -447,7 +427,7 @@ class Node {
     if (!v_) return std::nullopt;
     if (!v_->is_array() || v_->size() != count) {
       fail("expected an array of " + std::to_string(count) + " numbers, got " +
-           (v_->is_array() ? "an array of " + std::to_string(v_->size()) : typeName(*v_)));
+           (v_->is_array() ? "an array of " + std::to_string(v_->size()) : jsonTypeName(*v_)));
       return std::nullopt;
     }
     std::vector<double> out;
@@ -712,7 +692,7 @@ void readCalibration(const Node& c, SensorCalibration& cal, CalibrationInfo& inf
   if (r && (!r.value().is_array() || r.value().size() != 3)) {
     r.fail("expected 3 rows of 3 numbers (row-major), got " +
            (r.value().is_array() ? "an array of " + std::to_string(r.value().size())
-                                 : std::string(typeName(r.value()))));
+                                 : std::string(jsonTypeName(r.value()))));
   } else if (r) {
     Mat3 m;
     bool ok = true;
