@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "core/simulator.h"
+#include "core/sim/simulator.h"
 
 namespace vantage::cli {
 
@@ -78,7 +78,7 @@ class SimulatorFlags {
                    "Any head motion parameter, KEY=VALUE (docs/simulator.md), repeatable");
     app.add_option("--initial-azimuth-deg", initialAzimuth, "Azimuth of the calibration pose")
         ->capture_default_str();
-    app.add_option("--hold-s", holdS, "Calibration hold at the start")->capture_default_str();
+    app.add_option("--hold-s", holdSec, "Calibration hold at the start")->capture_default_str();
     app.add_option("--alignment-error-deg", alignmentError, "Operator's alignment error bound")
         ->capture_default_str();
     app.add_option("--noise,--image-noise", imageNoise, "Image noise sigma (grey levels)")
@@ -95,7 +95,7 @@ class SimulatorFlags {
     SimulatorOptions o;
     o.panoramaPath = panoramaPath;
     o.fps = fps;
-    o.durationS = minutes_->count() ? 60.0 * minutes : seconds_->count() ? seconds : 60.0;
+    o.durationSec = minutes_->count() ? 60.0 * minutes : seconds_->count() ? seconds : 60.0;
     if ((width_ && width_->count()) || (height_ && height_->count()) || (hfov_ && hfov_->count()) ||
         (vfov_ && vfov_->count()))
       o.camera = CameraIntrinsics::fromFov(width, height, hfovDeg, vfovDeg);
@@ -111,13 +111,13 @@ class SimulatorFlags {
     if (sensorNoise_->count()) o.sensor.noiseDeg = sensorNoise;
     applyParams(sensorParams, "--sensor-param", o.sensor);
     o.head.initialAzimuthDeg = initialAzimuth;
-    o.head.holdS = holdS;
+    o.head.holdSec = holdSec;
     o.head.alignmentErrorDeg = alignmentError;
     applyParams(headParams, "--head-param", o.head);
     o.imageNoiseSigma = imageNoise;
     o.exposureDriftPercent = exposure;
     o.occluders = occluders;
-    o.occluderIntervalS = occluderInterval;
+    o.occluderIntervalSec = occluderInterval;
     return o;
   }
 
@@ -128,7 +128,7 @@ class SimulatorFlags {
   uint64_t seed = 1;
   double drift = 0, biasWalk = 0, arw = 0, scale = 0, tilt = 0, latency = 0, rate = 0;
   double sensorNoise = 0, imageNoise = 2, exposure = 0, occluderInterval = 20;
-  double initialAzimuth = 0, holdS = 3, alignmentError = 0;
+  double initialAzimuth = 0, holdSec = 3, alignmentError = 0;
   std::vector<std::string> sensorParams, headParams;
   bool occluders = false;
 

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "core/authoring_session.h"
+#include "core/authoring/authoring_session.h"
 #include "ui/frame_texture.h"
 #include "ui/landmark_thumbnails.h"
 #include "ui/vantage_ui.h"
@@ -32,7 +32,7 @@ namespace {
 
 using vantage::AuthoringSession;
 
-double nowS() {
+double nowSec() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
   std::string title;
   int framesShown = 0;                // since the first source frame
   std::vector<double> frameMs, uiMs;  // whole frame; session, frame upload, panels
-  const double startS = nowS();
+  const double startSec = nowSec();
   int exitCode = 0;
   bool readyWritten = false;
   int shotsTaken = 0;
@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
     const auto frameStart = std::chrono::steady_clock::now();
     glfwPollEvents();
     const auto uiStart = std::chrono::steady_clock::now();
-    session.update(nowS());
+    session.update(nowSec());
     if (session.hasFrame() && session.frameSerial() != uploaded) {
       texture.upload(session.frameImage());
       uploaded = session.frameSerial();
@@ -219,7 +219,7 @@ int main(int argc, char** argv) {
       uiMs.push_back(uiFrameMs);
       if (static_cast<int>(frameMs.size()) >= benchFrames) break;
     }
-    if (scripted && !session.hasFrame() && nowS() - startS > 60.0) {
+    if (scripted && !session.hasFrame() && nowSec() - startSec > 60.0) {
       std::fprintf(stderr, "vantage: the source gave no frame in 60 s: %s\n",
                    session.sourceError().c_str());
       exitCode = 1;

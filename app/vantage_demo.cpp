@@ -6,11 +6,11 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include "core/drift_compensator.h"
-#include "core/landmark_selector.h"
-#include "core/registration_error.h"
-#include "core/sensor_track.h"
-#include "core/simulator.h"
+#include "core/runtime/drift_compensator.h"
+#include "core/runtime/registration_error.h"
+#include "core/sensor/sensor_track.h"
+#include "core/sim/simulator.h"
+#include "core/vision/landmark_selector.h"
 
 using namespace vantage;
 
@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   try {
     SimulatorOptions so;
     so.panoramaPath = panorama;
-    so.durationS = minutes * 60.0;
+    so.durationSec = minutes * 60.0;
     so.sensor = sensorProfile(sensorName);
     so.seed = seed;
     so.head.initialAzimuthDeg = 0.0;
@@ -79,18 +79,18 @@ int main(int argc, char** argv) {
                 candidates.size(), early.size());
 
     // 3. The runtime over the rest of the run.
-    TrackerOptions to;
+    CompensatorOptions to;
     to.mode = modeName == "full" ? CorrectionMode::kFull : CorrectionMode::kPaper;
     DriftCompensator compensator(sim.camera(), calibration, landmarks, to, false);
     for (const SensorSample& s : samples) compensator.addSensorSample(s);
     std::printf("%8s %14s %14s %9s\n", "time s", "sensor only px", "corrected px", "updates");
-    double nextReportS = 0.0;
+    double nextReportSec = 0.0;
     while (sim.next(step)) {
       for (const SensorSample& s : step.sensor) compensator.addSensorSample(s);
       compensator.addFrame(step.frameTNs, step.image);
       const double tS = step.frameTNs * 1e-9;
-      if (tS < nextReportS) continue;
-      nextReportS = tS + minutes * 6.0;  // ten lines per run
+      if (tS < nextReportSec) continue;
+      nextReportSec = tS + minutes * 6.0;  // ten lines per run
       compensator.flush();
       const Mat3 truth = toMatrix(step.truth->R_VW);
       const RegistrationError raw =

@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "core/live_source.h"
-#include "core/recording.h"
+#include "core/io/live_source.h"
+#include "core/io/recording.h"
 
 using namespace vantage;
 

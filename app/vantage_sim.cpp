@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "app/cli_common.h"
-#include "core/recording.h"
-#include "core/simulator.h"
+#include "core/io/recording.h"
+#include "core/sim/simulator.h"
 
 using namespace vantage;
 
@@ -99,15 +99,15 @@ int run(int argc, char** argv) {
     if (!quiet) progress.update(done);
   }
   if (writer) writer->finish();
-  const double wallS = secondsSince(start);
+  const double wallSec = secondsSince(start);
 
   if (bench) {
     std::printf(
         "vantage-sim bench: %lld frames %dx%d at %g fps (%.1f s simulated, %lld sensor samples) "
         "in %.2f s: %.1f frames/s, %.1fx real time\n",
         static_cast<long long>(done), o.camera.width, o.camera.height, o.fps,
-        static_cast<double>(done) / o.fps, static_cast<long long>(samples), wallS,
-        static_cast<double>(done) / wallS, static_cast<double>(done) / o.fps / wallS);
+        static_cast<double>(done) / o.fps, static_cast<long long>(samples), wallSec,
+        static_cast<double>(done) / wallSec, static_cast<double>(done) / o.fps / wallSec);
     std::printf("median per frame: render %.3f ms, whole step %.3f ms", median(renderMs),
                 median(stepMs));
     if (writer) std::printf(", writing (%s) %.3f ms", frames.c_str(), median(writeMs));

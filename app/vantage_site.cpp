@@ -11,14 +11,14 @@
 #include <optional>
 #include <sstream>
 
-#include "core/calibration_assistant.h"
-#include "core/calibration_correspondences.h"
-#include "core/landmark_registration.h"
-#include "core/landmark_selector.h"
-#include "core/recording.h"
-#include "core/sensor_track.h"
-#include "core/site_document.h"
-#include "core/site_file.h"
+#include "core/calibration/calibration_assistant.h"
+#include "core/calibration/calibration_correspondences.h"
+#include "core/calibration/landmark_registration.h"
+#include "core/io/recording.h"
+#include "core/sensor/sensor_track.h"
+#include "core/site/site_document.h"
+#include "core/site/site_file.h"
+#include "core/vision/landmark_selector.h"
 
 using namespace vantage;
 
@@ -89,7 +89,7 @@ Mat3 viewAtFrame(const Site& site, const Recording& rec, int64_t frame) {
 }
 
 // How fast the sensor turns around a frame (over +-50 ms).
-double turnRateDegPerS(const Recording& rec, int64_t frame) {
+double turnRateDegPerSec(const Recording& rec, int64_t frame) {
   constexpr int64_t kHalfNs = 50'000'000;
   const int64_t t = rec.frameTimesNs()[static_cast<size_t>(frame)];
   const Quat a = *sensorAt(rec.sensor(), t - kHalfNs);
@@ -109,9 +109,9 @@ void printLandmark(const Landmark& lm) {
 CaptureOptions captureOptionsOf(const Site& site) {
   CaptureOptions c;
   c.templateSizePx = site.matcher.templateSizePx;
-  c.searchHalfWidthPx = site.matcher.tracker.searchHalfWidthPx;
-  c.searchHalfHeightPx = site.matcher.tracker.searchHalfHeightPx;
-  c.score = site.matcher.tracker.match.score;
+  c.searchHalfWidthPx = site.matcher.compensator.searchHalfWidthPx;
+  c.searchHalfHeightPx = site.matcher.compensator.searchHalfHeightPx;
+  c.score = site.matcher.compensator.match.score;
   return c;
 }
 
@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
 
   // auto-landmarks
   int count = 10, everyFrames = 5;
-  double maxTurnDegPerS = 3.0;
+  double maxTurnDegPerSec = 3.0;
   double seconds = 90.0;
   auto* cmdAuto = app.add_subcommand("auto-landmarks", "choose distinctive, well-spread landmarks");
   cmdAuto->add_option("site", site, "site file")->required();
@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
   cmdAuto->add_option("--from-frame", frame, "first frame to look at (right after calibration)");
   cmdAuto->add_option("--seconds", seconds, "how much of the recording to look through")
       ->check(CLI::Range(0.1, 3600.0));
-  cmdAuto->add_option("--max-turn-deg-per-s", maxTurnDegPerS,
+  cmdAuto->add_option("--max-turn-deg-per-s", maxTurnDegPerSec,
                       "look only at frames where the head turns slower than this");
   cmdAuto->add_option("--every-frames", everyFrames, "look at one frame in this many")
       ->check(CLI::Range(1, 10000));
@@ -191,8 +191,8 @@ int main(int argc, char** argv) {
   corr.seconds = 30.0;
   bool full = false, dryRun = false, forceLandmarks = false;
   TiltDriftModel tiltModel;
-  double& tiltKnotS = tiltModel.knotSpacingS;
-  tiltKnotS = 0.0;  // off: on a sensor that holds its tilt the model costs accuracy
+  double& tiltKnotSec = tiltModel.knotSpacingSec;
+  tiltKnotSec = 0.0;  // off: on a sensor that holds its tilt the model costs accuracy
   int64_t alignedAtFrame = -1;
   auto* cmdEstimate = app.add_subcommand(
       "estimate-theta-sv",
@@ -206,7 +206,7 @@ int main(int argc, char** argv) {
   cmdEstimate->add_option("--every-frames", corr.everyFrames, "look at one frame in this many")
       ->check(CLI::Range(1, 10000));
   cmdEstimate
-      ->add_option("--tilt-knot-s", tiltKnotS,
+      ->add_option("--tilt-knot-s", tiltKnotSec,
                    "fit the sensor's pitch/roll error drift, piecewise linear with knots "
                    "this many seconds apart (0: do not)")
       ->check(CLI::Range(0.0, 3600.0));
@@ -268,7 +268,7 @@ int main(int argc, char** argv) {
             s.calibrationInfo.createdUtc.c_str(), s.calibrationInfo.method.c_str());
       else
         std::printf("calibration none yet\n");
-      const TrackerOptions& t = s.matcher.tracker;
+      const CompensatorOptions& t = s.matcher.compensator;
       std::printf(
           "matcher     N %d  m %d  n %d  %s  min similarity %.2f  min reliable %d  %s mode\n",
           s.matcher.templateSizePx, t.searchHalfWidthPx, t.searchHalfHeightPx,
@@ -329,14 +329,14 @@ int main(int argc, char** argv) {
       const CalibrationRefinement refinement =
           full ? CalibrationRefinement::kFull : CalibrationRefinement::kThetaSV;
       std::optional<TiltDriftModel> tiltDrift;
-      if (tiltKnotS > 0) {
+      if (tiltKnotSec > 0) {
         int64_t reference = alignedAtFrame >= 0 ? alignedAtFrame : alignedFrameOf(s, recording);
         if (reference < 0) reference = corr.fromFrame;
         checkFrame(rec, reference);
         tiltModel.referenceTNs = rec.frameTimesNs()[static_cast<size_t>(reference)];
         tiltDrift = tiltModel;
-        std::printf("tilt error drift: knots every %.1f s, zero at frame %" PRId64 "\n", tiltKnotS,
-                    reference);
+        std::printf("tilt error drift: knots every %.1f s, zero at frame %" PRId64 "\n",
+                    tiltKnotSec, reference);
       }
       const CalibrationFit fit =
           tiltDrift
@@ -408,7 +408,7 @@ int main(int argc, char** argv) {
         if ((rec.frameTimesNs()[static_cast<size_t>(f)] - t0) * 1e-9 > seconds) break;
         // The sensor lags the image by its latency: a frame taken while turning would give
         // its landmarks the lag's error, so only frames where the head is nearly still count.
-        if (turnRateDegPerS(rec, f) > maxTurnDegPerS) continue;
+        if (turnRateDegPerSec(rec, f) > maxTurnDegPerSec) continue;
         auto found =
             findLandmarkCandidates(reader.read(f), camera, viewAtFrame(s, rec, f), f, options);
         for (auto& c : found) c.landmark.captureTNs = rec.frameTimesNs()[static_cast<size_t>(f)];

@@ -15,10 +15,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/atomic_file.h"
-#include "core/panorama.h"
-#include "core/wireframe.h"
-#include "core/wireframe_alignment.h"
+#include "core/sensor/panorama.h"
+#include "core/util/atomic_file.h"
+#include "core/vision/wireframe.h"
+#include "core/vision/wireframe_alignment.h"
 
 using namespace vantage;
 using nlohmann::json;

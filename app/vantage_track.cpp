@@ -1,7 +1,7 @@
 // vantage-track: the runtime replayed over a recording or the in-process simulator as fast
 // as the machine allows, with the sensor-only and corrected orientation of every frame and,
 // where the truth is known, the registration error with and without correction
-// (docs/vantage-track.md). The work is core/track_run.h; this file reads flags and writes.
+// (docs/vantage-track.md). The work is core/replay/replay.h; this file reads flags and writes.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -9,11 +9,11 @@
 #include <string>
 
 #include "app/cli_common.h"
-#include "core/atomic_file.h"
-#include "core/recording.h"
-#include "core/simulator.h"
-#include "core/site_file.h"
-#include "core/track_run.h"
+#include "core/io/recording.h"
+#include "core/replay/replay.h"
+#include "core/sim/simulator.h"
+#include "core/site/site_file.h"
+#include "core/util/atomic_file.h"
 
 using namespace vantage;
 using cli::UsageError;
@@ -43,7 +43,7 @@ int run(int argc, char** argv) {
   std::string sitePath, recordingDir, outDir, modeName, scoreName, panoramaPath;
   cli::SimulatorFlags sim;
   bool simulate = false, bench = false, quiet = false;
-  double warnAfterS = 10.0;
+  double warnAfterSec = 10.0;
   int checkCols = 8, checkRows = 6;
 
   app.add_option("--site", sitePath, "Site file (calibrated, with landmarks)")->required();
@@ -63,7 +63,7 @@ int run(int argc, char** argv) {
   app.add_option("--check-grid-rows", checkRows, "Check point grid rows")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  app.add_option("--warn-after-s", warnAfterS,
+  app.add_option("--warn-after-s", warnAfterSec,
                  "Warn when no landmark was in view within this many seconds")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
@@ -85,20 +85,20 @@ int run(int argc, char** argv) {
   if (outDir.empty() && !bench) throw UsageError("--out is required (unless --bench)");
 
   const Site site = loadSite(sitePath);  // SiteFileError names the file and pointer
-  TrackRunOptions options;
-  TrackerOptions tracker = site.matcher.tracker;
-  if (modeName == "paper") tracker.mode = CorrectionMode::kPaper;
-  if (modeName == "full") tracker.mode = CorrectionMode::kFull;
-  if (scoreName == "ssd") tracker.match.score = MatchScore::kSsd;
-  if (scoreName == "zncc") tracker.match.score = MatchScore::kZncc;
-  options.tracker = tracker;
+  ReplayOptions options;
+  CompensatorOptions compensatorOptions = site.matcher.compensator;
+  if (modeName == "paper") compensatorOptions.mode = CorrectionMode::kPaper;
+  if (modeName == "full") compensatorOptions.mode = CorrectionMode::kFull;
+  if (scoreName == "ssd") compensatorOptions.match.score = MatchScore::kSsd;
+  if (scoreName == "zncc") compensatorOptions.match.score = MatchScore::kZncc;
+  options.compensator = compensatorOptions;
   options.checkCols = checkCols;
   options.checkRows = checkRows;
   std::unique_ptr<cli::Progress> progress;  // made once the source's length is known
   options.onFrame = [&](int64_t done) {
     if (progress) progress->update(done);
   };
-  TrackRun runner(site, sitePath, options);  // TrackError: not calibrated, no landmarks
+  Replay runner(site, sitePath, options);  // ReplayError: not calibrated, no landmarks
 
   std::unique_ptr<Source> source;
   std::string sourceName;
@@ -120,11 +120,11 @@ int run(int argc, char** argv) {
     Recording recording = Recording::open(recordingDir);  // RecordingError names the file
     sourceName = "recording " + recordingDir;
     if (recording.sensor().empty())
-      throw TrackError("recording " + recordingDir +
-                       " has no sensor samples (sensor.csv has no rows): nothing to track");
+      throw ReplayError("recording " + recordingDir +
+                        " has no sensor samples (sensor.csv has no rows): nothing to track");
     if (std::string m = cameraMismatch(site.camera, sitePath, recording.meta().camera, sourceName);
         !m.empty())
-      throw TrackError(m);
+      throw ReplayError(m);
     extra["source"] = "recording";
     extra["recording"] = fileName(recordingDir);
     source = makeRecordingSource(std::move(recording));
@@ -143,7 +143,7 @@ int run(int argc, char** argv) {
     progress =
         std::make_unique<cli::Progress>("vantage-track", source->frameCount(), source->fps());
   runner.run(*source, sourceName);
-  const TrackSummary& s = runner.summary();
+  const ReplaySummary& s = runner.summary();
 
   if (!out.empty()) {
     writeOutput(out, "orientation.csv", orientationCsv(runner.records()));
@@ -154,8 +154,8 @@ int run(int argc, char** argv) {
       std::string title = "Registration error, " + site.name;
       if (where != site.name) title += " (" + where + ")";
       if (extra.contains("sensor")) title += ", " + extra["sensor"].get<std::string>() + " sensor";
-      title +=
-          std::string(", ") + (tracker.mode == CorrectionMode::kFull ? "full" : "paper") + " mode";
+      title += std::string(", ") +
+               (compensatorOptions.mode == CorrectionMode::kFull ? "full" : "paper") + " mode";
       writeOutput(out, "error.svg", errorSvg(runner.records(), title));
     }
     writeOutput(out, "summary.json", summaryJson(runner, extra).dump(2) + "\n");
@@ -163,7 +163,7 @@ int run(int argc, char** argv) {
 
   std::printf("%lld frames, %lld updates, %d landmarks, %.1f frames/s\n",
               static_cast<long long>(s.frames), static_cast<long long>(s.updates),
-              runner.enabledLandmarks(), s.framesPerS);
+              runner.enabledLandmarks(), s.framesPerSec);
   if (s.framesWithTruth > 0)
     std::printf(
         "registration error (mean over check points per frame): corrected median %.3f p99 %.3f "
@@ -175,17 +175,17 @@ int run(int argc, char** argv) {
     std::printf(
         "vantage-track bench: %lld frames in %.2f s: %.1f frames/s; correction step per frame: "
         "median %.1f us, p99 %.1f us\n",
-        static_cast<long long>(s.frames), s.wallS, s.framesPerS, s.costUs.median, s.costUs.p99);
+        static_cast<long long>(s.frames), s.wallSec, s.framesPerSec, s.costUs.median, s.costUs.p99);
   if (!out.empty()) std::printf("wrote %s\n", outDir.c_str());
 
-  if (!s.firstLandmarkVisibleS)
+  if (!s.firstLandmarkVisibleSec)
     throw RunProblem("no landmark of site " + sitePath + " was in view in any frame of " +
                      sourceName + " (outputs written; the correction never ran)");
-  if (*s.firstLandmarkVisibleS > warnAfterS)
+  if (*s.firstLandmarkVisibleSec > warnAfterSec)
     std::fprintf(stderr,
                  "vantage-track: warning: no landmark of site %s in view during the first %.1f "
                  "s of %s (first at %.1f s)\n",
-                 sitePath.c_str(), warnAfterS, sourceName.c_str(), *s.firstLandmarkVisibleS);
+                 sitePath.c_str(), warnAfterSec, sourceName.c_str(), *s.firstLandmarkVisibleSec);
   return 0;
 }
 
@@ -203,7 +203,7 @@ int main(int argc, char** argv) {
   } catch (const PanoramaError& e) {
     std::fprintf(stderr, "vantage-track: error: panorama: %s\n", e.what());
     return 1;
-  } catch (const std::exception& e) {  // SiteFileError, RecordingError, TrackError...
+  } catch (const std::exception& e) {  // SiteFileError, RecordingError, ReplayError...
     std::fprintf(stderr, "vantage-track: error: %s\n", e.what());
     return 1;
   }

@@ -5,8 +5,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/drift_corrector.h"
-#include "core/panorama.h"
+#include "core/runtime/drift_corrector.h"
+#include "core/sensor/panorama.h"
 
 namespace vantage {
 namespace {
@@ -52,7 +52,7 @@ void BM_Correct10_DriftCorrector(benchmark::State& state) {
     state.SkipWithError("could not capture 10 landmarks");
     return;
   }
-  DriftCorrector corrector(s.view->intrinsics(), s.landmarks, TrackerOptions{});
+  DriftCorrector corrector(s.view->intrinsics(), s.landmarks, CompensatorOptions{});
   for (int i = 0; i < 200; ++i) corrector.processFrame(i, s.frame, s.sensor);  // warm up
   int64_t t = 0;
   for (auto _ : state) {

@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "core/template_matcher.h"
+#include "core/vision/template_matcher.h"
 
 namespace vantage {
 namespace {

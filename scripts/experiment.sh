@@ -3,7 +3,7 @@
 # of the simulated run's first 120 s, a site authored from it (calibration from the opening
 # hold, theta_SV estimated from the recording, automatic landmarks), then the whole run on
 # the in-process simulator with the same seed, which begins exactly like the recording
-# (tests/core/simulator_prefix_test.cpp).
+# (tests/core/sim/simulator_prefix_test.cpp).
 #
 #   scripts/experiment.sh --panorama city --sensor fog --mode paper --minutes 40 --seed 1 \
 #       --out /tmp/exp [--build-dir build] [--initial-azimuth-deg 30]

@@ -3,7 +3,7 @@ find_package(GTest REQUIRED)
 # vantage_add_test(<layer> <name> <sources...>): one GoogleTest binary per unit, registered
 # as "<layer>/<name>" so `ctest -R core/` selects a layer.
 function(vantage_add_test layer name)
-  set(target test_${layer}_${name})
+  string(REPLACE "/" "_" target "test_${layer}_${name}")
   add_executable(${target} ${ARGN})
   target_link_libraries(${target} PRIVATE vantage_core vantage_warnings GTest::gtest_main
                         GTest::gmock)

@@ -120,7 +120,7 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
     ImGui::PushID(lm.id);
     const bool selected = session.selectedLandmark() == lm.id;
     const ImVec2 rowStart = ImGui::GetCursorScreenPos();
-    ImTextureID tex = thumbnails ? thumbnails->thumbnail(lm.id, lm.templ) : nullptr;
+    ImTextureID tex = thumbnails ? thumbnails->thumbnail(lm.id, lm.tmpl) : nullptr;
     constexpr float kThumb = 44.0f;
     if (tex)
       ImGui::Image(tex, ImVec2(kThumb, kThumb));

@@ -2,14 +2,14 @@
 
 namespace vantage::ui {
 
-ImTextureID LandmarkThumbnails::thumbnail(int landmarkId, const cv::Mat& templ) {
-  if (templ.empty()) return nullptr;
+ImTextureID LandmarkThumbnails::thumbnail(int landmarkId, const cv::Mat& tmpl) {
+  if (tmpl.empty()) return nullptr;
   Entry& e = entries_[landmarkId];
   if (!e.texture) e.texture = std::make_unique<FrameTexture>();
   // Templates are never edited in place: a new buffer is a new template.
-  if (e.data != templ.data) {
-    e.texture->upload(templ);
-    e.data = templ.data;
+  if (e.data != tmpl.data) {
+    e.texture->upload(tmpl);
+    e.data = tmpl.data;
   }
   return e.texture->id();
 }

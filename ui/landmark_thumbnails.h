@@ -13,7 +13,7 @@ namespace vantage::ui {
 class LandmarkThumbnails : public ThumbnailSource {
  public:
   // Uploads a template the first time it is seen (a recapture is a new template).
-  ImTextureID thumbnail(int landmarkId, const cv::Mat& templ) override;
+  ImTextureID thumbnail(int landmarkId, const cv::Mat& tmpl) override;
 
  private:
   struct Entry {

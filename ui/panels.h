@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "core/authoring_session.h"
+#include "core/authoring/authoring_session.h"
 #include "ui/view_state.h"
 
 namespace vantage::ui {

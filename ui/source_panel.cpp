@@ -74,7 +74,7 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
       session.setManualHead(manual);
     if (!manual)
       ImGui::TextDisabled("scripted: hold at %.1f deg for %.1f s, then turns",
-                          settings.simulator.initialAzimuthDeg, settings.simulator.holdS);
+                          settings.simulator.initialAzimuthDeg, settings.simulator.holdSec);
   }
 
   ImGui::Separator();

@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "core/authoring_session.h"
+#include "core/authoring/authoring_session.h"
 #include "ui/image_view.h"
 #include "ui/keys.h"
 #include "ui/panels.h"

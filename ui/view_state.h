@@ -41,7 +41,7 @@ struct ViewState {
 class ThumbnailSource {
  public:
   virtual ~ThumbnailSource() = default;
-  virtual ImTextureID thumbnail(int landmarkId, const cv::Mat& templ) = 0;
+  virtual ImTextureID thumbnail(int landmarkId, const cv::Mat& tmpl) = 0;
 };
 
 // The colour the overlay is drawn in, as ImGui packs it.

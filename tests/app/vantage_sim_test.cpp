@@ -12,8 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "core/recording.h"
-#include "core/simulator.h"
+#include "core/io/recording.h"
+#include "core/sim/simulator.h"
 
 namespace vantage {
 namespace {
@@ -140,7 +140,7 @@ TEST_F(VantageSim, WritesARecordingWithTheSimulatorsTruth) {
   // The same options in process give the same run: truth, mounting, sensor and frames.
   SimulatorOptions o;
   o.panoramaPath = kCity;
-  o.durationS = 2;
+  o.durationSec = 2;
   o.seed = 5;
   o.sensor = sensorProfile("mems");
   o.sensor.driftDegPerHour = 40;

@@ -6,10 +6,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/drift_corrector.h"
-#include "core/recording.h"
-#include "core/sensor_track.h"
-#include "core/site_file.h"
+#include "core/io/recording.h"
+#include "core/runtime/drift_corrector.h"
+#include "core/sensor/sensor_track.h"
+#include "core/site/site_file.h"
 
 namespace vantage {
 namespace {
@@ -82,7 +82,7 @@ TEST_F(VantageSiteTest, CalibrateAndAutoLandmarksGiveASiteTheRuntimeTracks) {
   EXPECT_LT(rotationAngleDeg(s.calibration.R_VS(), trueR_VS), 0.05);
 
   // The runtime matches those landmarks on the rest of the recording.
-  DriftCorrector corrector(s.camera, s.landmarks, s.matcher.tracker);
+  DriftCorrector corrector(s.camera, s.landmarks, s.matcher.compensator);
   FrameReader reader(recording);
   int visible = 0, reliable = 0, updates = 0;
   double worstDeg = 0;

@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/panorama.h"
-#include "core/wireframe.h"
+#include "core/sensor/panorama.h"
+#include "core/vision/wireframe.h"
 
 namespace vantage {
 namespace {

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/recording.h"
+#include "core/io/recording.h"
 
 namespace vantage {
 namespace {

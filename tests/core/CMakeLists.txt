@@ -1,37 +1,87 @@
-vantage_add_test(core rotation rotation_test.cpp)
-vantage_add_test(core camera camera_test.cpp)
-vantage_add_test(core panorama panorama_test.cpp)
-vantage_add_test(core sensor_calibration sensor_calibration_test.cpp)
-vantage_add_test(core calibration_assistant calibration_assistant_test.cpp)
-vantage_add_test(core encoding encoding_test.cpp)
-vantage_add_test(core atomic_file atomic_file_test.cpp)
-vantage_add_test(core site_file site_file_test.cpp)
-vantage_add_test(core recording recording_test.cpp)
-vantage_add_test(core dataset_import dataset_import_test.cpp)
-vantage_add_test(core sensor_model sensor_model_test.cpp)
-vantage_add_test(core head_motion head_motion_test.cpp)
-vantage_add_test(core simulator simulator_test.cpp)
-vantage_add_test(core landmark landmark_test.cpp)
-vantage_add_test(core drift_corrector drift_corrector_test.cpp)
-vantage_add_test(core drift_compensator drift_compensator_test.cpp)
-vantage_add_test(core site_document site_document_test.cpp)
-vantage_add_test(core registration_error registration_error_test.cpp)
-vantage_add_test(core template_matcher template_matcher_test.cpp)
-vantage_add_test(core project_file project_file_test.cpp)
-vantage_add_test(core recovery_file recovery_file_test.cpp)
-vantage_add_test(core live_source live_source_test.cpp)
-# Opening a device index probes every capture backend; OpenCV's gphoto2 backend leaks in
-# libgphoto2's USB scan (LeakSanitizer sees it). The test is about V4L2 and files.
-set_property(TEST core/live_source APPEND PROPERTY ENVIRONMENT "OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0")
-vantage_add_test(core error_stats error_stats_test.cpp)
-vantage_add_test(core svg_plot svg_plot_test.cpp)
+# One test binary per unit of core/, in folders that mirror core/'s layers, registered as
+# "core/<layer>/<unit>" (`ctest -R core/vision/` runs one layer).
+
+# The layers of core/, lowest first; a file may include its own layer and those before it
+# (docs/conventions.md, "Layers").
+set(VANTAGE_CORE_LAYERS util math sensor vision runtime io sim site calibration replay authoring)
+
+# util/
+vantage_add_test(core/util encoding util/encoding_test.cpp)
+vantage_add_test(core/util atomic_file util/atomic_file_test.cpp)
+vantage_add_test(core/util svg_plot util/svg_plot_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
 # its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
-set_source_files_properties(svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
-vantage_add_test(core track_run track_run_test.cpp)
-vantage_add_test(core simulator_prefix simulator_prefix_test.cpp)
-vantage_add_test(core landmark_registration landmark_registration_test.cpp)
+set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
+                            -Wno-maybe-uninitialized)
 
+# math/
+vantage_add_test(core/math rotation math/rotation_test.cpp)
+vantage_add_test(core/math error_stats math/error_stats_test.cpp)
+
+# sensor/
+vantage_add_test(core/sensor camera sensor/camera_test.cpp)
+vantage_add_test(core/sensor panorama sensor/panorama_test.cpp)
+vantage_add_test(core/sensor sensor_calibration sensor/sensor_calibration_test.cpp)
+
+# vision/
+vantage_add_test(core/vision landmark vision/landmark_test.cpp)
+vantage_add_test(core/vision template_matcher vision/template_matcher_test.cpp)
+vantage_add_test(core/vision wireframe vision/wireframe_test.cpp)
+vantage_add_test(core/vision wireframe_alignment vision/wireframe_alignment_test.cpp)
+vantage_add_test(core/vision portland_rooftop_model vision/portland_rooftop_model_test.cpp)
+
+# runtime/
+vantage_add_test(core/runtime drift_corrector runtime/drift_corrector_test.cpp)
+vantage_add_test(core/runtime drift_compensator runtime/drift_compensator_test.cpp)
+vantage_add_test(core/runtime registration_error runtime/registration_error_test.cpp)
+
+# io/
+vantage_add_test(core/io recording io/recording_test.cpp)
+vantage_add_test(core/io dataset_import io/dataset_import_test.cpp)
+vantage_add_test(core/io live_source io/live_source_test.cpp)
+# Opening a device index probes every capture backend; OpenCV's gphoto2 backend leaks in
+# libgphoto2's USB scan (LeakSanitizer sees it). The test is about V4L2 and files.
+set_property(TEST core/io/live_source APPEND PROPERTY ENVIRONMENT
+             "OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0")
+vantage_add_test(core/io source_runner io/source_runner_test.cpp)
+vantage_add_test(core/io recording_seek io/recording_seek_test.cpp)
+
+# sim/
+vantage_add_test(core/sim sensor_model sim/sensor_model_test.cpp)
+vantage_add_test(core/sim head_motion sim/head_motion_test.cpp)
+vantage_add_test(core/sim simulator sim/simulator_test.cpp)
+vantage_add_test(core/sim simulator_prefix sim/simulator_prefix_test.cpp)
+vantage_add_test(core/sim head_pose_provider sim/head_pose_provider_test.cpp)
+
+# site/
+vantage_add_test(core/site site_file site/site_file_test.cpp)
+vantage_add_test(core/site site_document site/site_document_test.cpp)
+
+# calibration/
+vantage_add_test(core/calibration calibration_assistant calibration/calibration_assistant_test.cpp)
+vantage_add_test(core/calibration landmark_registration calibration/landmark_registration_test.cpp)
+
+# replay/
+vantage_add_test(core/replay replay replay/replay_test.cpp)
+
+# authoring/
+vantage_add_test(core/authoring project_file authoring/project_file_test.cpp)
+vantage_add_test(core/authoring recovery_file authoring/recovery_file_test.cpp)
+vantage_add_test(core/authoring authoring_session authoring/authoring_session_test.cpp)
+vantage_add_test(core/authoring authoring_landmarks authoring/authoring_landmarks_test.cpp)
+vantage_add_test(core/authoring project_source authoring/project_source_test.cpp)
+
+# Each layer includes only itself and the layers before it; nothing under core/ lies outside
+# a layer folder.
+foreach(layer IN LISTS VANTAGE_CORE_LAYERS)
+  add_test(NAME core/${layer}/layering
+           COMMAND ${CMAKE_COMMAND} -DCORE=${PROJECT_SOURCE_DIR}/core -DLAYER=${layer}
+                   "-DLAYERS=${VANTAGE_CORE_LAYERS}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layer_includes.cmake)
+endforeach()
+add_test(NAME core/layer_folders
+         COMMAND ${CMAKE_COMMAND} -DCORE=${PROJECT_SOURCE_DIR}/core "-DLAYERS=${VANTAGE_CORE_LAYERS}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layer_includes.cmake)
 # The core never sees a window: no GLFW, ImGui or OpenGL header anywhere under core/.
 add_test(NAME core/no_gui_includes
          COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/core
@@ -44,12 +94,3 @@ if(CLANG_FORMAT)
            COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DCLANG_FORMAT=${CLANG_FORMAT}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
 endif()
-vantage_add_test(core wireframe wireframe_test.cpp)
-vantage_add_test(core wireframe_alignment wireframe_alignment_test.cpp)
-vantage_add_test(core portland_rooftop_model portland_rooftop_model_test.cpp)
-vantage_add_test(core authoring_session authoring_session_test.cpp)
-vantage_add_test(core authoring_landmarks authoring_landmarks_test.cpp)
-vantage_add_test(core source_runner source_runner_test.cpp)
-vantage_add_test(core head_pose_source head_pose_source_test.cpp)
-vantage_add_test(core project_source project_source_test.cpp)
-vantage_add_test(core recording_seek recording_seek_test.cpp)

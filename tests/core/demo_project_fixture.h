@@ -7,17 +7,17 @@
 #include <filesystem>
 #include <string>
 
-#include "core/project_file.h"
-#include "recording_fixture.h"
+#include "core/authoring/project_file.h"
+#include "tests/core/recording_fixture.h"
 
 namespace vantage::test {
 
-inline std::string copyDemoProject(const TempDir& dir, double holdS = 60.0) {
+inline std::string copyDemoProject(const TempDir& dir, double holdSec = 60.0) {
   const std::string source = std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/project.json";
   Project project = loadProject(source);
   for (std::string& m : project.modelPaths) m = resolveProjectPath(source, m);
   project.source.simulator.tiltErrorDeg = 0.0;
-  project.source.simulator.holdS = holdS;
+  project.source.simulator.holdSec = holdSec;
   project.source.simulator.panorama = findPanorama(project.source.simulator.panorama, source);
   fs::copy_file(std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/site.json", dir / "site.json");
   const std::string path = (dir / "project.json").string();

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/landmark.h"
-#include "core/panorama.h"
+#include "core/sensor/panorama.h"
+#include "core/vision/landmark.h"
 
 namespace vantage::test {
 

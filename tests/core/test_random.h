@@ -3,7 +3,7 @@
 
 #include <random>
 
-#include "core/rotation.h"
+#include "core/math/rotation.h"
 
 namespace vantage::test {
 

@@ -14,16 +14,16 @@ set(VANTAGE_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=u
 # otherwise never reach.
 set(core ${PROJECT_SOURCE_DIR}/core)
 add_library(vantage_fuzz_site STATIC
-  ${core}/atomic_file.cpp
+  ${core}/util/atomic_file.cpp
   ${core}/base64.cpp
-  ${core}/camera.cpp
-  ${core}/drift_corrector.cpp
-  ${core}/landmark.cpp
-  ${core}/rotation.cpp
-  ${core}/sensor_calibration.cpp
+  ${core}/sensor/camera.cpp
+  ${core}/runtime/drift_corrector.cpp
+  ${core}/vision/landmark.cpp
+  ${core}/math/rotation.cpp
+  ${core}/sensor/sensor_calibration.cpp
   ${core}/sha256.cpp
-  ${core}/site_file.cpp
-  ${core}/template_matcher.cpp
+  ${core}/site/site_file.cpp
+  ${core}/vision/template_matcher.cpp
 )
 target_include_directories(vantage_fuzz_site PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vantage_fuzz_site PRIVATE FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION

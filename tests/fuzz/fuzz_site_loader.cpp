@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "core/site_file.h"
+#include "core/site/site_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -25,11 +25,11 @@
 #include <string>
 #include <vector>
 
-#include "core/project_file.h"
-#include "core/project_source.h"
-#include "core/sensor_calibration.h"
-#include "core/simulator.h"
-#include "core/site_file.h"
+#include "core/authoring/project_file.h"
+#include "core/authoring/project_source.h"
+#include "core/sensor/sensor_calibration.h"
+#include "core/sim/simulator.h"
+#include "core/site/site_file.h"
 
 using namespace vantage;
 namespace fs = std::filesystem;
@@ -47,7 +47,7 @@ int prepare(const std::string& dir) {
   for (std::string& m : project.modelPaths) m = resolveProjectPath(demo, m);
   project.source.simulator.panorama = findPanorama(project.source.simulator.panorama, demo);
   project.source.simulator.tiltErrorDeg = 0.0;
-  project.source.simulator.holdS = 60.0;
+  project.source.simulator.holdSec = 60.0;
   fs::copy_file(std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/site.json", dir + "/site.json",
                 fs::copy_options::overwrite_existing);
   saveProject(project, dir + "/project.json");
@@ -60,7 +60,7 @@ int verify(const std::string& dir, double thetaSVExpectedDeg) {
   const Site site = loadSite(resolveProjectPath(projectPath, project.sitePath));
   if (!site.calibrationInfo.calibrated) return fail("the saved site is not calibrated");
   SimulatorOptions o = simulatorOptionsFor(project.source.simulator, projectPath, site);
-  o.durationS = 1.0;  // the mounting depends on the seed only
+  o.durationSec = 1.0;  // the mounting depends on the seed only
   const Simulator sim(o);
   const EulerZXY mount = toEuler(sim.R_VS().transpose());
   const SensorCalibration& c = site.calibration;
@@ -107,12 +107,12 @@ int screenshot(const std::string& path) {
   return 0;
 }
 
-Simulator projectSimulator(const std::string& dir, double durationS) {
+Simulator projectSimulator(const std::string& dir, double durationSec) {
   const std::string projectPath = dir + "/project.json";
   const Project project = loadProject(projectPath);
   const Site site = loadSite(resolveProjectPath(projectPath, project.sitePath));
   SimulatorOptions o = simulatorOptionsFor(project.source.simulator, projectPath, site);
-  o.durationS = durationS;
+  o.durationSec = durationSec;
   return Simulator(o);
 }
 

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 #include <imgui.h>
 
-#include "demo_project_fixture.h"
+#include "tests/core/demo_project_fixture.h"
 #include "ui/keys.h"
 #include "ui/vantage_ui.h"
 

@@ -1,0 +1,44 @@
+#include "core/authoring/project_source.h"
+
+#include "core/io/live_source.h"
+#include "core/io/recording.h"
+
+namespace vantage {
+
+SimulatorOptions simulatorOptionsFor(const SimulatorSettings& settings,
+                                     const std::string& projectPath, const Site& site) {
+  SimulatorOptions o;
+  o.panoramaPath = findPanorama(settings.panorama, projectPath);
+  o.camera = site.camera;
+  o.fps = settings.fps;
+  o.durationSec = settings.durationSec;
+  o.seed = settings.seed;
+  o.sensor = sensorProfile(settings.sensorProfile);
+  if (settings.tiltErrorDeg >= 0) o.sensor.tiltErrorDeg = settings.tiltErrorDeg;
+  o.head.initialAzimuthDeg = settings.initialAzimuthDeg;
+  o.head.holdSec = settings.holdSec;
+  return o;
+}
+
+std::unique_ptr<Source> openProjectSource(const SourceSettings& settings,
+                                          const std::string& projectPath, const Site& site,
+                                          std::shared_ptr<const HeadPoseProvider> headPose) {
+  switch (settings.kind) {
+    case SourceKind::kSimulator: {
+      SimulatorOptions o = simulatorOptionsFor(settings.simulator, projectPath, site);
+      o.headPose = std::move(headPose);
+      return std::make_unique<Simulator>(o);
+    }
+    case SourceKind::kRecording:
+      return makeRecordingSource(
+          Recording::open(resolveProjectPath(projectPath, settings.recordingPath)));
+    case SourceKind::kLive: {
+      LiveSourceOptions live = settings.live;
+      live.intrinsics = site.camera;
+      return openLiveSource(live);
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace vantage

@@ -1,0 +1,27 @@
+// The source a project names, made ready to run: simulator options from a project's
+// settings and its site (the same settings and seed always give the same simulated
+// mounting, so a test can rebuild the truth of a run), or a recording, or a live input.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/authoring/project_file.h"
+#include "core/sim/simulator.h"
+#include "core/site/site.h"
+
+namespace vantage {
+
+// The simulator a project describes: the site's camera, the panorama found by
+// findPanorama, the sensor profile (with tiltErrorDeg when given), the hold at
+// initialAzimuthDeg for holdSec. The head is scripted; set headPose for a manual head.
+SimulatorOptions simulatorOptionsFor(const SimulatorSettings& settings,
+                                     const std::string& projectPath, const Site& site);
+
+// The source of `settings` (simulator options as above; a recording path relative to the
+// project; live input with the site's camera). Throws the source's typed error.
+std::unique_ptr<Source> openProjectSource(const SourceSettings& settings,
+                                          const std::string& projectPath, const Site& site,
+                                          std::shared_ptr<const HeadPoseProvider> headPose = {});
+
+}  // namespace vantage

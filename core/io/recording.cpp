@@ -1,0 +1,1011 @@
+#include "core/io/recording.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+#include <string_view>
+#include <system_error>
+
+#include "core/util/message_text.h"
+
+namespace vantage {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kMetaFile = "meta.json";
+constexpr const char* kFramesCsv = "frames.csv";
+constexpr const char* kSensorCsv = "sensor.csv";
+constexpr const char* kTruthCsv = "truth.csv";
+constexpr const char* kFramesDir = "frames";
+constexpr const char* kFramesAvi = "frames.avi";
+constexpr const char* kFramesHeader = "index,t_ns";
+constexpr const char* kSensorHeader = "t_ns,qw,qx,qy,qz,roll_deg,pitch_deg,azimuth_deg";
+constexpr const char* kTruthHeader = "t_ns,qw,qx,qy,qz";
+// sensor.csv's Euler columns are for people; the reader checks they describe the same
+// rotation as the quaternion within this angle (the writer writes them to 1e-6 deg).
+constexpr double kEulerToleranceDeg = 0.01;
+// R_VS in meta.json is written as a matrix and a quaternion; they must agree this closely.
+constexpr double kMountingAgreementDeg = 1e-5;
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw RecordingError(where + ": " + what);
+}
+
+// For messages: a few significant digits are what a person needs.
+std::string shortText(double v, int digits = 4) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+// Unit quaternion with w >= 0 (conventions.md: the form written to files).
+Quat canonical(const Quat& q) {
+  Quat n = q.normalized();
+  if (n.w() < 0) n.coeffs() *= -1.0;
+  return n;
+}
+
+std::string pngName(int64_t index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%06lld.png", static_cast<long long>(index));
+  return buf;
+}
+
+std::string pngRelPath(int64_t index) { return std::string(kFramesDir) + "/" + pngName(index); }
+
+const char* storageName(FrameStorage s) { return s == FrameStorage::kMjpgAvi ? "avi" : "png"; }
+
+// Checks a decoded frame against the meta's camera and returns it as CV_8UC1.
+cv::Mat checkedFrame(cv::Mat image, const std::string& name, const CameraIntrinsics& cam) {
+  if (image.empty()) fail(name, "cannot be read");
+  if (image.depth() != CV_8U)
+    fail(name,
+         "expected 8-bit pixels, got depth " + std::to_string(image.depth()) + " (OpenCV code)");
+  if (image.channels() == 3) {
+    cv::Mat grey;
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    image = grey;
+  } else if (image.channels() != 1) {
+    fail(name, "expected a grey image, got " + std::to_string(image.channels()) + " channels");
+  }
+  if (image.cols != cam.width || image.rows != cam.height)
+    fail(name, "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                   ", meta.json camera is " + std::to_string(cam.width) + "x" +
+                   std::to_string(cam.height));
+  return image;
+}
+
+// ---------------------------------------------------------------------------------------
+// meta.json
+
+std::string joinPath(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+std::string metaWhere(const std::string& path) { return std::string(kMetaFile) + ": " + path; }
+
+const json& member(const json& obj, const std::string& objPath, const std::string& key) {
+  if (!obj.is_object())
+    fail(metaWhere(objPath.empty() ? "top level" : objPath),
+         std::string("expected an object, got ") + obj.type_name());
+  const auto it = obj.find(key);
+  if (it == obj.end()) fail(metaWhere(joinPath(objPath, key)), "missing");
+  return *it;
+}
+
+double getNumber(const json& obj, const std::string& objPath, const std::string& key) {
+  const json& v = member(obj, objPath, key);
+  const std::string path = joinPath(objPath, key);
+  if (!v.is_number()) fail(metaWhere(path), std::string("expected a number, got ") + v.type_name());
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) fail(metaWhere(path), "not finite (" + numberText(d) + ")");
+  return d;
+}
+
+int64_t getInt(const json& obj, const std::string& objPath, const std::string& key) {
+  const json& v = member(obj, objPath, key);
+  const std::string path = joinPath(objPath, key);
+  if (v.is_number_unsigned()) {
+    if (v.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) fail(metaWhere(path), "too large");
+    return static_cast<int64_t>(v.get<uint64_t>());
+  }
+  if (!v.is_number_integer())
+    fail(metaWhere(path), std::string("expected an integer, got ") +
+                              (v.is_number() ? "the number " + v.dump() : v.type_name()));
+  return v.get<int64_t>();
+}
+
+uint64_t getUnsigned(const json& obj, const std::string& objPath, const std::string& key) {
+  const json& v = member(obj, objPath, key);
+  if (!v.is_number_unsigned())
+    fail(metaWhere(joinPath(objPath, key)),
+         std::string("expected a non-negative integer, got ") +
+             (v.is_number() ? "the number " + v.dump() : v.type_name()));
+  return v.get<uint64_t>();
+}
+
+bool getBool(const json& obj, const std::string& objPath, const std::string& key) {
+  const json& v = member(obj, objPath, key);
+  if (!v.is_boolean())
+    fail(metaWhere(joinPath(objPath, key)),
+         std::string("expected true or false, got ") + v.type_name());
+  return v.get<bool>();
+}
+
+std::string getString(const json& obj, const std::string& objPath, const std::string& key) {
+  const json& v = member(obj, objPath, key);
+  if (!v.is_string())
+    fail(metaWhere(joinPath(objPath, key)), std::string("expected a string, got ") + v.type_name());
+  return v.get<std::string>();
+}
+
+const json& getObject(const json& obj, const std::string& objPath, const std::string& key) {
+  const json& v = member(obj, objPath, key);
+  if (!v.is_object())
+    fail(metaWhere(joinPath(objPath, key)),
+         std::string("expected an object, got ") + v.type_name());
+  return v;
+}
+
+// A JSON array of n finite numbers.
+std::vector<double> getNumbers(const json& obj, const std::string& objPath, const std::string& key,
+                               size_t n) {
+  const json& v = member(obj, objPath, key);
+  const std::string path = joinPath(objPath, key);
+  if (!v.is_array() || v.size() != n)
+    fail(metaWhere(path), "expected an array of " + std::to_string(n) + " numbers");
+  std::vector<double> out;
+  for (size_t i = 0; i < n; ++i) {
+    const std::string p = path + "[" + std::to_string(i) + "]";
+    if (!v[i].is_number())
+      fail(metaWhere(p), std::string("expected a number, got ") + v[i].type_name());
+    out.push_back(v[i].get<double>());
+    if (!std::isfinite(out.back())) fail(metaWhere(p), "not finite");
+  }
+  return out;
+}
+
+json matrixToJson(const Mat3& R) {
+  json rows = json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({R(r, 0), R(r, 1), R(r, 2)});
+  return rows;
+}
+
+Mat3 parseRotationMatrix(const json& obj, const std::string& objPath, const std::string& key) {
+  const json& v = member(obj, objPath, key);
+  const std::string path = joinPath(objPath, key);
+  if (!v.is_array() || v.size() != 3)
+    fail(metaWhere(path), "expected 3 rows of 3 numbers (row-major)");
+  Mat3 R;
+  for (int r = 0; r < 3; ++r) {
+    const std::string rowPath = path + "[" + std::to_string(r) + "]";
+    if (!v[r].is_array() || v[r].size() != 3) fail(metaWhere(rowPath), "expected 3 numbers");
+    for (int c = 0; c < 3; ++c) {
+      const json& e = v[r][c];
+      const std::string p = rowPath + "[" + std::to_string(c) + "]";
+      if (!e.is_number())
+        fail(metaWhere(p), std::string("expected a number, got ") + e.type_name());
+      R(r, c) = e.get<double>();
+      if (!std::isfinite(R(r, c))) fail(metaWhere(p), "not finite");
+    }
+  }
+  const double orthoError = (R.transpose() * R - Mat3::Identity()).norm();
+  if (orthoError > kRecordingQuatNormTolerance || R.determinant() <= 0)
+    fail(metaWhere(path), "not a rotation matrix (|R^T R - I| = " + numberText(orthoError) +
+                              ", det = " + numberText(R.determinant()) + ")");
+  return orthonormalize(R);
+}
+
+// The writer's meta.json, keys in reading order. counts are written only by finish().
+nlohmann::ordered_json metaToJson(const RecordingMeta& m, bool complete, const int64_t* counts) {
+  using ojson = nlohmann::ordered_json;
+  ojson j;
+  j["format"] = kRecordingFormatName;
+  j["version"] = kRecordingFormatVersion;
+  j["source"] = m.source;
+  j["complete"] = complete;
+  const CameraIntrinsics& c = m.camera;
+  j["camera"] = {{"width", c.width},
+                 {"height", c.height},
+                 {"fx", c.fx},
+                 {"fy", c.fy},
+                 {"cx", c.cx},
+                 {"cy", c.cy},
+                 {"distortion",
+                  {{"k1", c.distortion.k1},
+                   {"k2", c.distortion.k2},
+                   {"p1", c.distortion.p1},
+                   {"p2", c.distortion.p2},
+                   {"k3", c.distortion.k3}}}};
+  j["fps"] = m.fps;
+  j["sensor_rate_hz"] = m.sensorRateHz;
+  j["frames"] = {{"storage", storageName(m.storage)}};
+  if (counts) j["counts"] = {{"frames", counts[0]}, {"sensor", counts[1]}, {"truth", counts[2]}};
+  if (m.simulation) {
+    const SimulationInfo& s = *m.simulation;
+    const Quat q = toQuat(s.R_VS);
+    ojson sim;
+    sim["R_VS"] = matrixToJson(s.R_VS);
+    sim["q_VS_wxyz"] = {q.w(), q.x(), q.y(), q.z()};
+    sim["theta_TW_deg"] = s.thetaTWDeg;
+    sim["panorama"] = s.panorama;
+    sim["seed"] = s.seed;
+    sim["sensor_model"] = s.sensorModel.is_null() ? json::object() : s.sensorModel;
+    sim["head_motion"] = s.headMotion.is_null() ? json::object() : s.headMotion;
+    j["simulation"] = sim;
+  }
+  if (!m.provenance.is_null()) j["provenance"] = m.provenance;
+  j["conventions"] = {
+      {"time", "integer nanoseconds (t_ns), one clock per recording"},
+      {"angles", "degrees"},
+      {"quaternions", "Hamilton, columns qw,qx,qy,qz (w first), unit, w >= 0"},
+      {"rotations",
+       "passive: R_BA maps coordinates in A to B, p_B = R_BA p_A (docs/conventions.md)"},
+      {"frames",
+       "W world y up; V camera x right, y up, looking down -z; S sensor body; T sensor "
+       "reference, y up"},
+      {"sensor_csv", "R_ST; roll/pitch/azimuth = toEuler(R_ST), Z-X-Y, for people"},
+      {"truth_csv", "R_VW"},
+      {"matrices", "3x3 row-major, an array of rows"}};
+  return j;
+}
+
+struct ParsedMeta {
+  RecordingMeta meta;
+  std::optional<std::array<int64_t, 3>> counts;  // frames, sensor, truth
+};
+
+ParsedMeta parseMeta(const json& j) {
+  ParsedMeta out;
+  RecordingMeta& m = out.meta;
+  if (!j.is_object()) fail(kMetaFile, std::string("expected an object, got ") + j.type_name());
+  const std::string format = getString(j, "", "format");
+  if (format != kRecordingFormatName)
+    fail(metaWhere("format"),
+         "expected " + inQuotes(kRecordingFormatName) + ", got " + inQuotes(format));
+  const int64_t version = getInt(j, "", "version");
+  if (version != kRecordingFormatVersion)
+    fail(metaWhere("version"), std::to_string(version) + " is not supported (this build reads " +
+                                   std::to_string(kRecordingFormatVersion) + ")");
+  m.source = getString(j, "", "source");
+  m.complete = getBool(j, "", "complete");
+
+  const json& cam = getObject(j, "", "camera");
+  const int64_t width = getInt(cam, "camera", "width");
+  const int64_t height = getInt(cam, "camera", "height");
+  if (width <= 0 || width > 1 << 16 || height <= 0 || height > 1 << 16)
+    fail(metaWhere("camera"),
+         "image size " + std::to_string(width) + "x" + std::to_string(height) + " out of range");
+  m.camera.width = static_cast<int>(width);
+  m.camera.height = static_cast<int>(height);
+  m.camera.fx = getNumber(cam, "camera", "fx");
+  m.camera.fy = getNumber(cam, "camera", "fy");
+  m.camera.cx = getNumber(cam, "camera", "cx");
+  m.camera.cy = getNumber(cam, "camera", "cy");
+  const json& dist = getObject(cam, "camera", "distortion");
+  m.camera.distortion.k1 = getNumber(dist, "camera.distortion", "k1");
+  m.camera.distortion.k2 = getNumber(dist, "camera.distortion", "k2");
+  m.camera.distortion.p1 = getNumber(dist, "camera.distortion", "p1");
+  m.camera.distortion.p2 = getNumber(dist, "camera.distortion", "p2");
+  m.camera.distortion.k3 = getNumber(dist, "camera.distortion", "k3");
+  if (const std::string err = m.camera.check(); !err.empty()) fail(metaWhere("camera"), err);
+
+  m.fps = getNumber(j, "", "fps");
+  if (m.fps <= 0) fail(metaWhere("fps"), "must be positive, got " + numberText(m.fps));
+  m.sensorRateHz = getNumber(j, "", "sensor_rate_hz");
+  if (m.sensorRateHz < 0)
+    fail(metaWhere("sensor_rate_hz"), "must not be negative, got " + numberText(m.sensorRateHz));
+
+  const json& frames = getObject(j, "", "frames");
+  const std::string storage = getString(frames, "frames", "storage");
+  if (storage == "png")
+    m.storage = FrameStorage::kPngSequence;
+  else if (storage == "avi")
+    m.storage = FrameStorage::kMjpgAvi;
+  else
+    fail(metaWhere("frames.storage"), "expected 'png' or 'avi', got " + inQuotes(storage));
+
+  if (m.complete) {
+    const json& counts = getObject(j, "", "counts");
+    std::array<int64_t, 3> c{};
+    const char* keys[3] = {"frames", "sensor", "truth"};
+    for (int i = 0; i < 3; ++i) {
+      c[i] = getInt(counts, "counts", keys[i]);
+      if (c[i] < 0) fail(metaWhere(std::string("counts.") + keys[i]), "negative");
+    }
+    out.counts = c;
+  }
+
+  if (j.contains("simulation")) {
+    const json& sim = getObject(j, "", "simulation");
+    SimulationInfo s;
+    s.R_VS = parseRotationMatrix(sim, "simulation", "R_VS");
+    const std::vector<double> q = getNumbers(sim, "simulation", "q_VS_wxyz", 4);
+    const Quat qVS(q[0], q[1], q[2], q[3]);
+    if (std::abs(qVS.norm() - 1.0) > kRecordingQuatNormTolerance)
+      fail(metaWhere("simulation.q_VS_wxyz"), "norm " + shortText(qVS.norm(), 10) +
+                                                  " is not 1 (tolerance " +
+                                                  numberText(kRecordingQuatNormTolerance) + ")");
+    const double disagreeDeg = rotationAngleDeg(toMatrix(qVS), s.R_VS);
+    if (disagreeDeg > kMountingAgreementDeg)
+      fail(metaWhere("simulation.q_VS_wxyz"),
+           "disagrees with simulation.R_VS by " + shortText(disagreeDeg) + " deg");
+    s.thetaTWDeg = getNumber(sim, "simulation", "theta_TW_deg");
+    s.panorama = getString(sim, "simulation", "panorama");
+    s.seed = getUnsigned(sim, "simulation", "seed");
+    s.sensorModel = getObject(sim, "simulation", "sensor_model");
+    s.headMotion = getObject(sim, "simulation", "head_motion");
+    m.simulation = s;
+  }
+  if (j.contains("provenance")) m.provenance = getObject(j, "", "provenance");
+  return out;
+}
+
+void checkMetaForWriting(const RecordingMeta& m) {
+  const std::string where = "RecordingWriter: meta";
+  if (const std::string err = m.camera.check(); !err.empty()) fail(where + ".camera", err);
+  if (!std::isfinite(m.fps) || m.fps <= 0)
+    fail(where + ".fps", "must be positive and finite, got " + numberText(m.fps));
+  if (!std::isfinite(m.sensorRateHz) || m.sensorRateHz < 0)
+    fail(where + ".sensorRateHz",
+         "must be finite and not negative, got " + numberText(m.sensorRateHz));
+  if (m.simulation) {
+    const SimulationInfo& s = *m.simulation;
+    if (!s.R_VS.allFinite() ||
+        (s.R_VS.transpose() * s.R_VS - Mat3::Identity()).norm() > kRecordingQuatNormTolerance ||
+        s.R_VS.determinant() <= 0)
+      fail(where + ".simulation.R_VS", "not a rotation matrix");
+    if (!std::isfinite(s.thetaTWDeg)) fail(where + ".simulation.thetaTWDeg", "not finite");
+    if (!s.sensorModel.is_null() && !s.sensorModel.is_object())
+      fail(where + ".simulation.sensorModel", "must be a JSON object (or null)");
+    if (!s.headMotion.is_null() && !s.headMotion.is_object())
+      fail(where + ".simulation.headMotion", "must be a JSON object (or null)");
+  }
+  if (!m.provenance.is_null() && !m.provenance.is_object())
+    fail(where + ".provenance", "must be a JSON object (or null)");
+}
+
+// Writes a file under a temporary name in the same folder and renames it into place, so a
+// reader sees the old or the new content, never half of one.
+void writeFileAtomically(const fs::path& path, const std::string& content) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << content;
+    out.flush();
+    if (!out) fail(tmp.string(), "cannot write");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) fail(path.string(), "cannot rename " + tmp.filename().string() + ": " + ec.message());
+}
+
+// ---------------------------------------------------------------------------------------
+// CSV
+
+void appendInt(std::string& out, int64_t v) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+// Shortest text that reads back as the same double.
+void appendDouble(std::string& out, double v) {
+  char buf[40];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+void appendFixed(std::string& out, double v, int decimals) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+  out.append(buf, r.ptr);
+}
+
+void appendQuat(std::string& out, const Quat& q) {
+  for (double v : {q.w(), q.x(), q.y(), q.z()}) {
+    out += ',';
+    appendDouble(out, v);
+  }
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+void splitCommas(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
+  size_t start = 0;
+  while (true) {
+    const size_t comma = line.find(',', start);
+    out.push_back(trim(line.substr(start, comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+}
+
+// Streams a CSV file with a fixed header, line by line, naming file and line in errors.
+class CsvReader {
+ public:
+  CsvReader(const fs::path& path, std::string name, const char* header, bool dropUnterminatedLast)
+      : name_(std::move(name)), dropUnterminatedLast_(dropUnterminatedLast) {
+    in_.open(path, std::ios::binary);
+    if (!in_) fail(name_, fs::exists(path) ? "cannot be opened" : "missing");
+    std::string first;
+    if (!std::getline(in_, first))
+      fail(name_, std::string("empty, expected the header ") + inQuotes(header));
+    line_ = 1;
+    if (first.size() >= 3 && first.compare(0, 3, "\xEF\xBB\xBF") == 0) first.erase(0, 3);
+    if (!first.empty() && first.back() == '\r') first.pop_back();
+    std::vector<std::string_view> got, want;
+    splitCommas(first, got);
+    splitCommas(header, want);
+    if (got != want)
+      fail(where(),
+           std::string("expected the header ") + inQuotes(header) + ", got " + inQuotes(first));
+    columns_ = want.size();
+    names_ = want;
+  }
+
+  // Reads the next data row into fields(); false at the end of the file.
+  bool next() {
+    while (std::getline(in_, buf_)) {
+      ++line_;
+      const bool unterminated = in_.eof();
+      if (!buf_.empty() && buf_.back() == '\r') buf_.pop_back();
+      if (trim(buf_).empty()) {
+        if (firstEmptyLine_ == 0) firstEmptyLine_ = line_;
+        continue;
+      }
+      if (firstEmptyLine_ != 0)
+        fail(name_ + ":" + std::to_string(firstEmptyLine_), "empty line inside the file");
+      if (unterminated && dropUnterminatedLast_) return false;
+      splitCommas(buf_, fields_);
+      if (fields_.size() != columns_)
+        fail(where(), "expected " + std::to_string(columns_) + " columns (" +
+                          std::to_string(columns_) + " in the header), got " +
+                          std::to_string(fields_.size()) + " (truncated row?)");
+      return true;
+    }
+    if (in_.bad()) fail(name_, "read error");
+    return false;
+  }
+
+  std::string where() const { return name_ + ":" + std::to_string(line_); }
+  std::string where(size_t col) const { return where() + ": " + std::string(names_[col]); }
+  int64_t line() const { return line_; }
+
+  int64_t integer(size_t col) const {
+    const std::string_view f = fields_[col];
+    if (f.empty()) fail(where(col), "empty");
+    int64_t v = 0;
+    const char* begin = f.data() + (f.front() == '+' ? 1 : 0);
+    const auto r = std::from_chars(begin, f.data() + f.size(), v);
+    if (r.ec == std::errc::result_out_of_range) fail(where(col), "out of range " + inQuotes(f));
+    if (r.ec != std::errc() || r.ptr != f.data() + f.size())
+      fail(where(col), "not an integer (" + inQuotes(f) + ")");
+    return v;
+  }
+
+  double number(size_t col) const {
+    const std::string_view f = fields_[col];
+    if (f.empty()) fail(where(col), "empty");
+    double v = 0;
+    const char* begin = f.data() + (f.front() == '+' ? 1 : 0);
+    const auto r = std::from_chars(begin, f.data() + f.size(), v);
+    if (r.ec == std::errc::result_out_of_range) fail(where(col), "out of range " + inQuotes(f));
+    if (r.ec != std::errc() || r.ptr != f.data() + f.size())
+      fail(where(col), "not a number (" + inQuotes(f) + ")");
+    if (!std::isfinite(v)) fail(where(col), "not finite (" + inQuotes(f) + ")");
+    return v;
+  }
+
+  // Columns col..col+3 as a quaternion (w, x, y, z); checked for unit norm, normalised.
+  Quat quaternion(size_t col) const {
+    const Quat q(number(col), number(col + 1), number(col + 2), number(col + 3));
+    const double n = q.norm();
+    if (!(std::abs(n - 1.0) <= kRecordingQuatNormTolerance))
+      fail(where() + ": " + std::string(names_[col]) + ".." + std::string(names_[col + 3]),
+           "quaternion norm " + shortText(n, 10) + " is not 1 (tolerance " +
+               numberText(kRecordingQuatNormTolerance) + ")");
+    return canonical(q);
+  }
+
+  // Column col as a time strictly after the previous row's (kept by the caller).
+  int64_t time(size_t col, std::optional<int64_t>& previous) const {
+    const int64_t t = integer(col);
+    if (previous && t <= *previous)
+      fail(where(col), std::to_string(t) + " is not after the previous row's " +
+                           std::to_string(*previous) + " (time must increase strictly)");
+    previous = t;
+    return t;
+  }
+
+ private:
+  std::ifstream in_;
+  std::string name_;
+  bool dropUnterminatedLast_;
+  std::string buf_;
+  std::vector<std::string_view> fields_;
+  std::vector<std::string_view> names_;
+  size_t columns_ = 0;
+  int64_t line_ = 0;
+  int64_t firstEmptyLine_ = 0;
+};
+
+// Appends rows to a CSV file; errors name the file.
+class CsvWriter {
+ public:
+  CsvWriter(const fs::path& path, std::string name, const char* header) : name_(std::move(name)) {
+    file_ = std::fopen(path.c_str(), "wb");
+    if (!file_) fail("RecordingWriter: " + name_, "cannot be created");
+    write(std::string(header) + "\n");
+  }
+  ~CsvWriter() {
+    if (file_) std::fclose(file_);
+  }
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+
+  void write(const std::string& row) {
+    if (std::fwrite(row.data(), 1, row.size(), file_) != row.size())
+      fail("RecordingWriter: " + name_, "write failed (disk full?)");
+  }
+  void close() {
+    if (!file_) return;
+    const bool ok = std::fflush(file_) == 0 && !std::ferror(file_);
+    const bool closed = std::fclose(file_) == 0;
+    file_ = nullptr;
+    if (!ok || !closed) fail("RecordingWriter: " + name_, "write failed (disk full?)");
+  }
+
+ private:
+  std::string name_;
+  std::FILE* file_ = nullptr;
+};
+
+std::string timeOrderError(const char* what, int64_t t, int64_t previous) {
+  return std::string(what) + ": t_ns " + std::to_string(t) + " is not after the previous " +
+         std::to_string(previous);
+}
+
+Quat checkedQuat(const Quat& q, const std::string& where) {
+  const double n = q.norm();
+  if (!q.coeffs().allFinite() || !(std::abs(n - 1.0) <= kRecordingQuatNormTolerance))
+    fail(where, "quaternion norm " + shortText(n, 10) + " is not 1 (tolerance " +
+                    numberText(kRecordingQuatNormTolerance) + ")");
+  return canonical(q);
+}
+
+}  // namespace
+
+// -----------------------------------------------------------------------------------------
+// RecordingWriter
+
+struct RecordingWriter::Impl {
+  fs::path dir;
+  RecordingMeta meta;
+  std::optional<CsvWriter> frames, sensor, truth;
+  cv::VideoWriter video;
+  int64_t frameCount = 0, sensorCount = 0, truthCount = 0;
+  std::optional<int64_t> lastFrameT, lastSensorT, lastTruthT;
+  bool finished = false;
+  std::string row;
+
+  void checkOpen(const char* call) const {
+    if (finished) fail(std::string("RecordingWriter: ") + call, "called after finish()");
+  }
+};
+
+RecordingWriter::RecordingWriter(const std::string& dir, const RecordingMeta& meta)
+    : impl_(std::make_unique<Impl>()) {
+  checkMetaForWriting(meta);
+  Impl& w = *impl_;
+  w.dir = dir;
+  w.meta = meta;
+  w.meta.complete = false;
+  std::error_code ec;
+  if (fs::exists(w.dir, ec)) {
+    if (!fs::is_directory(w.dir, ec)) fail("RecordingWriter: " + dir, "exists and is not a folder");
+    if (!fs::is_empty(w.dir, ec))
+      fail("RecordingWriter: " + dir,
+           "folder exists and is not empty (refusing to overwrite; choose a new folder)");
+  } else {
+    fs::create_directories(w.dir, ec);
+    if (ec) fail("RecordingWriter: " + dir, "cannot create the folder: " + ec.message());
+  }
+  writeFileAtomically(w.dir / kMetaFile, metaToJson(w.meta, false, nullptr).dump(2) + "\n");
+  w.frames.emplace(w.dir / kFramesCsv, kFramesCsv, kFramesHeader);
+  w.sensor.emplace(w.dir / kSensorCsv, kSensorCsv, kSensorHeader);
+  if (w.meta.storage == FrameStorage::kPngSequence) {
+    fs::create_directory(w.dir / kFramesDir, ec);
+    if (ec) fail("RecordingWriter: " + (w.dir / kFramesDir).string(), "cannot create the folder");
+  } else {
+    const cv::Size size(w.meta.camera.width, w.meta.camera.height);
+    w.video.open((w.dir / kFramesAvi).string(), cv::CAP_FFMPEG,
+                 cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), w.meta.fps, size,
+                 {cv::VIDEOWRITER_PROP_IS_COLOR, 0});
+    if (!w.video.isOpened())
+      fail(std::string("RecordingWriter: ") + kFramesAvi,
+           "cannot open an MJPG writer (OpenCV's FFmpeg backend is needed)");
+  }
+}
+
+RecordingWriter::~RecordingWriter() {
+  if (!impl_ || impl_->finished) return;
+  // Leave what was written readable (as an incomplete recording); never throw from here.
+  try {
+    if (impl_->video.isOpened()) impl_->video.release();
+  } catch (...) {
+  }
+}
+
+int64_t RecordingWriter::frameCount() const { return impl_->frameCount; }
+
+void RecordingWriter::addFrame(int64_t tNs, const cv::Mat& image) {
+  Impl& w = *impl_;
+  w.checkOpen("addFrame");
+  const std::string where = "RecordingWriter: addFrame " + std::to_string(w.frameCount);
+  if (w.lastFrameT && tNs <= *w.lastFrameT)
+    fail(where, timeOrderError("frame", tNs, *w.lastFrameT));
+  if (image.type() != CV_8UC1)
+    fail(where, "expected a CV_8UC1 image, got type " + std::to_string(image.type()));
+  if (image.cols != w.meta.camera.width || image.rows != w.meta.camera.height)
+    fail(where, "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                    ", the camera is " + std::to_string(w.meta.camera.width) + "x" +
+                    std::to_string(w.meta.camera.height));
+  if (w.meta.storage == FrameStorage::kPngSequence) {
+    const fs::path dest = w.dir / kFramesDir / pngName(w.frameCount);
+    // The .png extension selects the encoder; the rename makes each frame appear whole.
+    const fs::path tmp = w.dir / kFramesDir / ("tmp-" + pngName(w.frameCount));
+    bool ok = false;
+    try {
+      ok = cv::imwrite(tmp.string(), image);
+    } catch (const cv::Exception& e) {
+      fail(where, std::string("cannot write ") + tmp.string() + ": " + e.what());
+    }
+    if (!ok) fail(where, "cannot write " + tmp.string());
+    std::error_code ec;
+    fs::rename(tmp, dest, ec);
+    if (ec) fail(where, "cannot rename to " + dest.string() + ": " + ec.message());
+  } else {
+    w.video.write(image);
+  }
+  w.row.clear();
+  appendInt(w.row, w.frameCount);
+  w.row += ',';
+  appendInt(w.row, tNs);
+  w.row += '\n';
+  w.frames->write(w.row);
+  w.lastFrameT = tNs;
+  ++w.frameCount;
+}
+
+void RecordingWriter::addSensor(const SensorSample& sample) {
+  Impl& w = *impl_;
+  w.checkOpen("addSensor");
+  const std::string where = "RecordingWriter: addSensor " + std::to_string(w.sensorCount);
+  if (w.lastSensorT && sample.tNs <= *w.lastSensorT)
+    fail(where, timeOrderError("sensor sample", sample.tNs, *w.lastSensorT));
+  const Quat q = checkedQuat(sample.R_ST, where);
+  const EulerZXY e = toEuler(toMatrix(q));
+  w.row.clear();
+  appendInt(w.row, sample.tNs);
+  appendQuat(w.row, q);
+  for (double deg : {e.rollDeg, e.pitchDeg, e.azimuthDeg}) {
+    w.row += ',';
+    appendFixed(w.row, deg, 6);
+  }
+  w.row += '\n';
+  w.sensor->write(w.row);
+  w.lastSensorT = sample.tNs;
+  ++w.sensorCount;
+}
+
+void RecordingWriter::addTruth(const TruthSample& sample) {
+  Impl& w = *impl_;
+  w.checkOpen("addTruth");
+  const std::string where = "RecordingWriter: addTruth " + std::to_string(w.truthCount);
+  if (w.lastTruthT && sample.tNs <= *w.lastTruthT)
+    fail(where, timeOrderError("truth sample", sample.tNs, *w.lastTruthT));
+  const Quat q = checkedQuat(sample.R_VW, where);
+  if (!w.truth) w.truth.emplace(w.dir / kTruthCsv, kTruthCsv, kTruthHeader);
+  w.row.clear();
+  appendInt(w.row, sample.tNs);
+  appendQuat(w.row, q);
+  w.row += '\n';
+  w.truth->write(w.row);
+  w.lastTruthT = sample.tNs;
+  ++w.truthCount;
+}
+
+void RecordingWriter::add(const SourceStep& step) {
+  for (const SensorSample& s : step.sensor) addSensor(s);
+  if (step.truth) addTruth(*step.truth);
+  addFrame(step.frameTNs, step.image);
+}
+
+void RecordingWriter::finish() {
+  Impl& w = *impl_;
+  if (w.finished) return;
+  if (w.video.isOpened()) w.video.release();
+  w.frames->close();
+  w.sensor->close();
+  if (w.truth) w.truth->close();
+  const int64_t counts[3] = {w.frameCount, w.sensorCount, w.truthCount};
+  w.meta.complete = true;
+  writeFileAtomically(w.dir / kMetaFile, metaToJson(w.meta, true, counts).dump(2) + "\n");
+  w.finished = true;
+}
+
+// -----------------------------------------------------------------------------------------
+// Recording
+
+Recording Recording::open(const std::string& dir, const RecordingOpenOptions& options) {
+  const fs::path root(dir);
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) fail("recording " + inQuotes(dir), "no such folder");
+  Recording rec;
+  rec.dir_ = dir;
+
+  const fs::path metaPath = root / kMetaFile;
+  std::ifstream metaIn(metaPath, std::ios::binary);
+  if (!metaIn) fail(kMetaFile, "missing (is " + inQuotes(dir) + " a recording folder?)");
+  json j;
+  try {
+    j = json::parse(metaIn);
+  } catch (const json::exception& e) {
+    fail(kMetaFile, std::string("not valid JSON: ") + e.what());
+  }
+  ParsedMeta parsed = parseMeta(j);
+  rec.meta_ = std::move(parsed.meta);
+  const bool partial = !rec.meta_.complete;
+  if (partial && !options.allowIncomplete)
+    fail(kMetaFile,
+         "\"complete\" is false: the recording was interrupted before RecordingWriter::finish() "
+         "(open it with RecordingOpenOptions::allowIncomplete to read what was written)");
+
+  {
+    CsvReader csv(root / kFramesCsv, kFramesCsv, kFramesHeader, partial);
+    std::optional<int64_t> previous;
+    while (csv.next()) {
+      const int64_t index = csv.integer(0);
+      const int64_t expected = static_cast<int64_t>(rec.frameTimesNs_.size());
+      if (index != expected)
+        fail(csv.where(0), "expected " + std::to_string(expected) + ", got " +
+                               std::to_string(index) + " (indices run 0, 1, 2, ... in order)");
+      rec.frameTimesNs_.push_back(csv.time(1, previous));
+    }
+  }
+  {
+    CsvReader csv(root / kSensorCsv, kSensorCsv, kSensorHeader, partial);
+    std::optional<int64_t> previous;
+    while (csv.next()) {
+      SensorSample s;
+      s.tNs = csv.time(0, previous);
+      s.R_ST = csv.quaternion(1);
+      const EulerZXY e{csv.number(5), csv.number(6), csv.number(7)};
+      const double offDeg = rotationAngleDeg(fromEuler(e), toMatrix(s.R_ST));
+      if (offDeg > kEulerToleranceDeg)
+        fail(csv.where() + ": roll_deg,pitch_deg,azimuth_deg",
+             "disagree with the quaternion by " + shortText(offDeg) + " deg (tolerance " +
+                 numberText(kEulerToleranceDeg) + "; the quaternion is what is read)");
+      rec.sensor_.push_back(s);
+    }
+  }
+  if (fs::exists(root / kTruthCsv, ec)) {
+    CsvReader csv(root / kTruthCsv, kTruthCsv, kTruthHeader, partial);
+    std::optional<int64_t> previous;
+    while (csv.next()) {
+      TruthSample s;
+      s.tNs = csv.time(0, previous);
+      s.R_VW = csv.quaternion(1);
+      rec.truth_.push_back(s);
+    }
+  }
+
+  const int64_t rows = rec.frameCount();
+  if (parsed.counts) {
+    const std::array<int64_t, 3> have = {rows, static_cast<int64_t>(rec.sensor_.size()),
+                                         static_cast<int64_t>(rec.truth_.size())};
+    const char* keys[3] = {"frames", "sensor", "truth"};
+    const char* files[3] = {kFramesCsv, kSensorCsv, kTruthCsv};
+    for (int i = 0; i < 3; ++i)
+      if ((*parsed.counts)[i] != have[i])
+        fail(metaWhere(std::string("counts.") + keys[i]),
+             std::to_string((*parsed.counts)[i]) + ", but " + files[i] + " has " +
+                 std::to_string(have[i]) + " rows (a file was cut short or replaced?)");
+  }
+
+  // The frames on disk against frames.csv.
+  int64_t present = 0;
+  if (rec.meta_.storage == FrameStorage::kPngSequence) {
+    const fs::path framesDir = root / kFramesDir;
+    if (!fs::is_directory(framesDir, ec)) fail(std::string(kFramesDir) + "/", "missing folder");
+    while (present < rows && fs::exists(framesDir / pngName(present), ec)) ++present;
+    if (!partial) {
+      if (present < rows)
+        fail(pngRelPath(present), "missing (frames.csv lists " + std::to_string(rows) + " frames)");
+      for (const fs::directory_entry& e : fs::directory_iterator(framesDir, ec)) {
+        const std::string name = e.path().filename().string();
+        if (e.path().extension() != ".png") continue;
+        int64_t index = -1;
+        const auto r = std::from_chars(name.data(), name.data() + name.size() - 4, index);
+        const bool numbered = r.ec == std::errc() && r.ptr == name.data() + name.size() - 4 &&
+                              index >= 0 && name == pngName(index);
+        if (!numbered || index >= rows)
+          fail(std::string(kFramesDir) + "/" + name,
+               "not listed in frames.csv (it lists " + std::to_string(rows) + " frames)");
+      }
+    }
+  } else {
+    const fs::path avi = root / kFramesAvi;
+    if (!fs::exists(avi, ec)) fail(kFramesAvi, "missing");
+    cv::VideoCapture cap(avi.string(), cv::CAP_FFMPEG);
+    if (!cap.isOpened())
+      fail(kFramesAvi, partial ? "cannot be opened (the writer was probably killed before the "
+                                 "video was finalised)"
+                               : "cannot be opened");
+    present = static_cast<int64_t>(std::llround(cap.get(cv::CAP_PROP_FRAME_COUNT)));
+    if (!partial && present != rows)
+      fail(kFramesAvi,
+           "has " + std::to_string(present) + " frames, frames.csv lists " + std::to_string(rows));
+  }
+  if (partial && present < rows) rec.frameTimesNs_.resize(static_cast<size_t>(present));
+
+  if (rec.frameCount() > 0) rec.readFrame(0);
+  return rec;
+}
+
+// -----------------------------------------------------------------------------------------
+// FrameReader
+
+struct FrameReader::Impl {
+  fs::path dir;
+  CameraIntrinsics camera;
+  FrameStorage storage = FrameStorage::kPngSequence;
+  int64_t count = 0;
+  cv::VideoCapture video;
+  int64_t nextVideoIndex = -1;  // the frame video.read() returns next; -1: not open
+
+  cv::Mat read(int64_t index) {
+    if (index < 0 || index >= count)
+      throw std::out_of_range("frame " + std::to_string(index) + " of a recording with " +
+                              std::to_string(count) + " frames");
+    if (storage == FrameStorage::kPngSequence) {
+      const std::string rel = pngRelPath(index);
+      std::error_code ec;
+      if (!fs::exists(dir / rel, ec)) fail(rel, "missing");
+      cv::Mat image;
+      try {
+        image = cv::imread((dir / rel).string(), cv::IMREAD_UNCHANGED);
+      } catch (const cv::Exception& e) {
+        fail(rel, std::string("cannot be read: ") + e.what());
+      }
+      return checkedFrame(image, rel, camera);
+    }
+    const std::string name = std::string(kFramesAvi) + " frame " + std::to_string(index);
+    if (nextVideoIndex < 0) {
+      video.open((dir / kFramesAvi).string(), cv::CAP_FFMPEG);
+      if (!video.isOpened()) fail(kFramesAvi, "cannot be opened");
+      nextVideoIndex = 0;
+    }
+    // Decoding forward is exact and cheap for a few frames; otherwise seek.
+    constexpr int64_t kMaxSkip = 8;
+    if (index < nextVideoIndex || index > nextVideoIndex + kMaxSkip) {
+      video.set(cv::CAP_PROP_POS_FRAMES, static_cast<double>(index));
+      nextVideoIndex = index;
+    }
+    while (nextVideoIndex < index) {
+      if (!video.grab()) fail(name, "the video ends before it");
+      ++nextVideoIndex;
+    }
+    cv::Mat image;
+    if (!video.read(image)) fail(name, "the video ends before it");
+    ++nextVideoIndex;
+    return checkedFrame(image, name, camera);
+  }
+};
+
+FrameReader::FrameReader(const Recording& recording) : impl_(std::make_unique<Impl>()) {
+  impl_->dir = recording.dir();
+  impl_->camera = recording.meta().camera;
+  impl_->storage = recording.meta().storage;
+  impl_->count = recording.frameCount();
+}
+
+FrameReader::~FrameReader() = default;
+FrameReader::FrameReader(FrameReader&&) noexcept = default;
+FrameReader& FrameReader::operator=(FrameReader&&) noexcept = default;
+
+cv::Mat FrameReader::read(int64_t index) { return impl_->read(index); }
+
+cv::Mat Recording::readFrame(int64_t index) const { return FrameReader(*this).read(index); }
+
+// -----------------------------------------------------------------------------------------
+// Replay
+
+std::optional<TruthSample> interpolateTruth(const std::vector<TruthSample>& truth, int64_t tNs) {
+  if (truth.empty() || tNs < truth.front().tNs || tNs > truth.back().tNs) return std::nullopt;
+  const auto after = std::upper_bound(
+      truth.begin(), truth.end(), tNs,
+      [](int64_t t, const TruthSample& s) { return t < s.tNs; });  // first sample with t > tNs
+  const TruthSample& a = *(after - 1);
+  if (a.tNs == tNs || after == truth.end()) return TruthSample{tNs, a.R_VW};
+  const TruthSample& b = *after;
+  const double s = static_cast<double>(tNs - a.tNs) / static_cast<double>(b.tNs - a.tNs);
+  return TruthSample{tNs, canonical(a.R_VW.slerp(s, b.R_VW))};
+}
+
+namespace {
+
+class RecordingSource : public Source {
+ public:
+  explicit RecordingSource(Recording recording) : rec_(std::move(recording)), frames_(rec_) {}
+
+  const CameraIntrinsics& camera() const override { return rec_.meta().camera; }
+  double fps() const override { return rec_.meta().fps; }
+  int64_t frameCount() const override { return rec_.frameCount(); }
+
+  bool next(SourceStep& step) override {
+    if (next_ >= rec_.frameCount()) return false;
+    const int64_t t = rec_.frameTimesNs()[static_cast<size_t>(next_)];
+    step.frameIndex = next_;
+    step.frameTNs = t;
+    step.image = frames_.read(next_);
+    step.sensor.clear();
+    const std::vector<SensorSample>& sensor = rec_.sensor();
+    while (sensorPos_ < sensor.size() && sensor[sensorPos_].tNs <= t)
+      step.sensor.push_back(sensor[sensorPos_++]);
+    step.truth = interpolateTruth(rec_.truth(), t);
+    ++next_;
+    return true;
+  }
+
+  bool seek(int64_t index) override {
+    if (index < 0 || index >= rec_.frameCount()) return false;
+    next_ = index;
+    // Step `index` holds the samples after frame index - 1 (step 0: from the start).
+    const std::vector<SensorSample>& sensor = rec_.sensor();
+    sensorPos_ = 0;
+    if (index > 0) {
+      const int64_t after = rec_.frameTimesNs()[static_cast<size_t>(index - 1)];
+      sensorPos_ = static_cast<size_t>(
+          std::upper_bound(sensor.begin(), sensor.end(), after,
+                           [](int64_t t, const SensorSample& s) { return t < s.tNs; }) -
+          sensor.begin());
+    }
+    return true;
+  }
+
+ private:
+  Recording rec_;
+  FrameReader frames_;
+  int64_t next_ = 0;
+  size_t sensorPos_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Source> makeRecordingSource(const Recording& recording) {
+  return std::make_unique<RecordingSource>(recording);
+}
+
+std::unique_ptr<Source> makeRecordingSource(Recording&& recording) {
+  return std::make_unique<RecordingSource>(std::move(recording));
+}
+
+}  // namespace vantage

@@ -1,0 +1,312 @@
+#include "core/runtime/drift_corrector.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace vantage {
+
+namespace {
+
+// What full mode assumes of offsets it knows nothing about: 1 deg (1 sigma) each, about
+// the tilt error of a good sensor.
+const Eigen::Matrix3d kUnknownCovarianceRad2 =
+    Eigen::Vector3d::Constant(degToRad(1.0) * degToRad(1.0)).asDiagonal();
+
+double median(std::vector<double> v) {
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(mid), v.end());
+  double m = v[mid];
+  if (v.size() % 2 == 0)
+    m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + static_cast<long>(mid)));
+  return m;
+}
+
+// Marks as inliers the values within max(k * 1.4826 * MAD, floor) of the median.
+std::vector<bool> robustInliers(const std::vector<double>& values, double k, double floor) {
+  std::vector<bool> in(values.size(), true);
+  if (values.size() < 3) {
+    // Two values cannot outvote each other: keep both only when they agree.
+    if (values.size() == 2 && std::abs(values[0] - values[1]) > 2 * floor) in.assign(2, false);
+    return in;
+  }
+  const double med = median(values);
+  std::vector<double> dev;
+  for (double v : values) dev.push_back(std::abs(v - med));
+  const double limit = std::max(k * 1.4826 * median(dev), floor);
+  for (size_t i = 0; i < values.size(); ++i) in[i] = std::abs(values[i] - med) <= limit;
+  return in;
+}
+
+// Eq. (2): the rotation about y taking the stored direction P0 to the observed P^0.
+double azimuthCorrectionDeg(const Vec3& stored, const Vec3& observed) {
+  return radToDeg(std::atan2(observed.z() * stored.x() - observed.x() * stored.z(),
+                             observed.x() * stored.x() + observed.z() * stored.z()));
+}
+
+double elevationDeg(const Vec3& d) {
+  return radToDeg(std::asin(std::clamp(d.normalized().y(), -1.0, 1.0)));
+}
+
+}  // namespace
+
+std::string CompensatorOptions::check() const {
+  std::ostringstream err;
+  if (searchHalfWidthPx < 1 || searchHalfHeightPx < 1)
+    err << "search window must be at least +-1 px, got +-" << searchHalfWidthPx << " x +-"
+        << searchHalfHeightPx;
+  else if (minReliable < 1)
+    err << "minReliable must be at least 1, got " << minReliable;
+  else if (!(maxStepDeg > 0))
+    err << "maxStepDeg must be positive, got " << maxStepDeg;
+  else if (reacquire &&
+           reacquireHalfRangePx < 4 * std::max(searchHalfWidthPx, searchHalfHeightPx) / 2)
+    err << "reacquireHalfRangePx must be wider than the search window, got "
+        << reacquireHalfRangePx;
+  else if (!(match.minSimilarity > -1 && match.minSimilarity < 1))
+    err << "minSimilarity must be in (-1, 1), got " << match.minSimilarity;
+  else if (!(azimuthWalkDegPerSqrtSec > 0) || !(tiltWalkDegPerSqrtSec > 0) || !(matchSigmaPx > 0) ||
+           !(innovationGateSigma > 0))
+    err << "the filter's walks, match sigma and gate must be positive";
+  return err.str();
+}
+
+Mat3 DriftCorrection::apply(const Mat3& R_VW_sensor) const {
+  const EulerZXY e = toEuler(R_VW_sensor);
+  return fromEuler(e.rollDeg + rollDeg, e.pitchDeg + pitchDeg, e.azimuthDeg + azimuthDeg);
+}
+
+DriftCorrector::DriftCorrector(const CameraIntrinsics& camera, std::vector<Landmark> landmarks,
+                               const CompensatorOptions& options)
+    : camera_(camera), landmarks_(std::move(landmarks)), options_(options) {
+  covarianceRad2_ = kUnknownCovarianceRad2;
+  rebuildTracked();
+}
+
+void DriftCorrector::rebuildTracked() {
+  tracked_.clear();
+  for (const Landmark& lm : landmarks_) {
+    if (!lm.enabled || lm.tmpl.empty()) continue;
+    if (auto t = TangentFrame::of(lm.directionC0)) tracked_.push_back({&lm, *t});
+  }
+}
+
+void DriftCorrector::addLandmark(const Landmark& landmark) {
+  landmarks_.push_back(landmark);
+  rebuildTracked();  // the vector may have moved
+}
+
+void DriftCorrector::setCorrection(const DriftCorrection& c) {
+  correction_ = c;
+  covarianceRad2_ = kUnknownCovarianceRad2;
+}
+
+bool DriftCorrector::observe(const Tracked& t, const cv::Mat& image, const Mat3& R_pred, bool wide,
+                             LandmarkObservation& obs) {
+  const cv::Mat& tmpl = t.landmark->tmpl;
+  obs.id = t.landmark->id;
+  const PatchGeometry g = patchGeometry(camera_, t.tangent, R_pred);
+  if (!g.valid) return false;
+  obs.predictedPx = g.centrePx;
+  obs.axes = g.axes;
+  obs.wideSearch = wide;
+  const int mx = wide ? options_.reacquireHalfRangePx : options_.searchHalfWidthPx;
+  const int my = wide ? options_.reacquireHalfRangePx : options_.searchHalfHeightPx;
+  obs.targetSize = cv::Size(tmpl.cols + 2 * mx, tmpl.rows + 2 * my);
+  if (!camera_.isInside(g.centrePx)) return false;
+  if (!sampleAffinePatch(image, g.centrePx, g.axes, obs.targetSize, target_)) return false;
+  obs.visible = true;
+  obs.match = wide ? matchTemplateWide(target_, tmpl, options_.match)
+                   : matchTemplate(target_, tmpl, options_.match);
+  obs.reliable = obs.match.reliable;
+  if (!obs.reliable) return true;
+  // Eq. (1) with the local axes: paper mode keeps the paper's use of u alone.
+  const Vec2 offset = options_.mode == CorrectionMode::kPaper && !wide
+                          ? Vec2(obs.match.offsetPx.x(), 0.0)
+                          : obs.match.offsetPx;
+  obs.observedPx = g.centrePx + g.axes * offset;
+  // Steps 2-3: back-project and take to C0 with the orientation used for the prediction.
+  const Vec3 observedC0 = R_pred.transpose() * camera_.backProject(obs.observedPx);
+  obs.dAzimuthDeg = azimuthCorrectionDeg(t.tangent.d, observedC0);  // eq. (2)
+  return true;
+}
+
+FrameResult DriftCorrector::processFrame(int64_t tNs, const cv::Mat& image,
+                                         const Mat3& R_VW_sensor) {
+  const auto start = std::chrono::steady_clock::now();
+  FrameResult r;
+  r.tNs = tNs;
+  r.before = correction_;
+  const bool wide = options_.reacquire && lost();
+  r.reacquiring = wide;
+  // The offsets wander between frames (the filter's prediction step).
+  if (lastTNs_ && tNs > *lastTNs_) {
+    const double dtSec = static_cast<double>(tNs - *lastTNs_) * 1e-9;
+    const double az = degToRad(options_.azimuthWalkDegPerSqrtSec);
+    const double tilt = degToRad(options_.tiltWalkDegPerSqrtSec);
+    covarianceRad2_ += Eigen::Vector3d(tilt * tilt, tilt * tilt, az * az).asDiagonal() * dtSec;
+    covarianceRad2_ = covarianceRad2_.cwiseMin(kUnknownCovarianceRad2(0, 0));
+  }
+  lastTNs_ = tNs;
+  if (wide) covarianceRad2_ = kUnknownCovarianceRad2;
+  const Mat3 R_pred = correction_.apply(R_VW_sensor);  // step 1 of 3.4
+  r.landmarks.reserve(tracked_.size());
+  for (const Tracked& t : tracked_) {
+    LandmarkObservation obs;
+    observe(t, image, R_pred, wide, obs);
+    r.visible += obs.visible;
+    r.reliable += obs.reliable;
+    r.landmarks.push_back(obs);
+  }
+  r.updated = options_.mode == CorrectionMode::kPaper ? updatePaper(r, R_VW_sensor, wide)
+                                                      : updateFull(r, R_VW_sensor, wide);
+  if (r.updated) {
+    framesWithoutUpdate_ = 0;
+  } else if (r.visible > 0) {
+    ++framesWithoutUpdate_;
+  }
+  r.after = correction_;
+  const Mat3 R_after = correction_.apply(R_VW_sensor);
+  for (size_t i = 0; i < r.landmarks.size(); ++i) {
+    LandmarkObservation& obs = r.landmarks[i];
+    if (!obs.reliable) continue;
+    const Projection p = camera_.project(R_after * tracked_[i].tangent.d);
+    obs.residualPx = (p.pixel - obs.observedPx).norm();
+  }
+  r.costUs =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+bool DriftCorrector::updatePaper(FrameResult& r, const Mat3& /*R_sensor*/, bool wide) {
+  std::vector<size_t> idx;
+  std::vector<double> d;
+  for (size_t i = 0; i < r.landmarks.size(); ++i) {
+    if (!r.landmarks[i].reliable) continue;
+    idx.push_back(i);
+    d.push_back(r.landmarks[i].dAzimuthDeg);
+  }
+  if (static_cast<int>(d.size()) < options_.minReliable) return false;
+  const double floorDeg = wide ? options_.reacquireAgreementDeg : options_.outlierFloorDeg;
+  const std::vector<bool> in = robustInliers(d, options_.outlierMadFactor, floorDeg);
+  double sum = 0.0;
+  int used = 0;
+  for (size_t k = 0; k < d.size(); ++k) {
+    if (!in[k]) continue;
+    r.landmarks[idx[k]].used = true;
+    sum += d[k];
+    ++used;
+  }
+  r.used = used;
+  if (used < options_.minReliable) return false;
+  const double step = sum / used;
+  if (!wide && std::abs(step) > options_.maxStepDeg) return false;
+  correction_.azimuthDeg = wrapDeg(correction_.azimuthDeg + step);  // eq. (3)
+  return true;
+}
+
+bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide) {
+  // Reject outliers on both the azimuth and the elevation disagreement, then fit the three
+  // Euler offsets to all remaining matches by Gauss-Newton.
+  const Mat3 R_pred = r.before.apply(R_sensor);
+  std::vector<size_t> idx;
+  std::vector<double> dAz, dEl;
+  std::vector<Vec3> observedCam;
+  for (size_t i = 0; i < r.landmarks.size(); ++i) {
+    const LandmarkObservation& obs = r.landmarks[i];
+    if (!obs.reliable) continue;
+    idx.push_back(i);
+    dAz.push_back(obs.dAzimuthDeg);
+    const Vec3 observedC0 = R_pred.transpose() * camera_.backProject(obs.observedPx);
+    dEl.push_back(elevationDeg(observedC0) - elevationDeg(tracked_[i].tangent.d));
+    observedCam.push_back(camera_.backProject(obs.observedPx));
+  }
+  if (static_cast<int>(idx.size()) < options_.minReliable) return false;
+  const double floorDeg = wide ? options_.reacquireAgreementDeg : options_.outlierFloorDeg;
+  const std::vector<bool> inAz = robustInliers(dAz, options_.outlierMadFactor, floorDeg);
+  const std::vector<bool> inEl = robustInliers(dEl, options_.outlierMadFactor, floorDeg);
+  std::vector<size_t> use;
+  for (size_t k = 0; k < idx.size(); ++k)
+    if (inAz[k] && inEl[k]) use.push_back(k);
+  r.used = static_cast<int>(use.size());
+  if (r.used < options_.minReliable) return false;
+  for (size_t k : use) r.landmarks[idx[k]].used = true;
+
+  const EulerZXY e = toEuler(R_sensor);
+  Eigen::Vector3d x(correction_.rollDeg, correction_.pitchDeg, correction_.azimuthDeg);
+  const Eigen::Vector3d x0 = x;
+  auto model = [&](const Eigen::Vector3d& p) {
+    return fromEuler(e.rollDeg + p(0), e.pitchDeg + p(1), e.azimuthDeg + p(2));
+  };
+  auto jacobian = [&](const Eigen::Vector3d& p, Mat3 dR[3]) {
+    constexpr double kStepDeg = 1e-4;
+    const Mat3 R = model(p);
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Vector3d pp = p;
+      pp(j) += kStepDeg;
+      dR[j] = (model(pp) - R) / degToRad(kStepDeg);
+    }
+    return R;
+  };
+  // A match is a unit direction accurate to matchSigmaPx at the focal length.
+  const double sigmaRad = options_.matchSigmaPx / patchFocalPx(camera_.intrinsics());
+  const double weight = 1.0 / (sigmaRad * sigmaRad);
+  // Innovation gate against the prediction: a landmark far outside what the filter's
+  // uncertainty and the match accuracy allow is a mismatch, even when it is alone.
+  {
+    Mat3 dR[3];
+    const Mat3 R0 = jacobian(x0, dR);
+    std::vector<size_t> kept;
+    for (size_t k : use) {
+      const Vec3& dC0 = tracked_[idx[k]].tangent.d;
+      Eigen::Matrix3d J;
+      for (int j = 0; j < 3; ++j) J.col(j) = dR[j] * dC0;
+      const Eigen::Matrix3d S =
+          J * covarianceRad2_ * J.transpose() + Eigen::Matrix3d::Identity() * (sigmaRad * sigmaRad);
+      const Vec3 innovation = observedCam[k] - R0 * dC0;
+      const double gate = options_.innovationGateSigma;
+      if (wide || innovation.dot(S.ldlt().solve(innovation)) <= gate * gate) {
+        kept.push_back(k);
+      } else {
+        r.landmarks[idx[k]].used = false;
+      }
+    }
+    use = kept;
+    r.used = static_cast<int>(use.size());
+    if (r.used < options_.minReliable) return false;
+  }
+  // Gauss-Newton on the matches with the filter's prediction as prior: offsets the
+  // landmarks do not pin down (roll with landmarks close together, anything with one
+  // landmark) stay where the prediction has them.
+  const Eigen::Matrix3d priorInfo = covarianceRad2_.inverse();
+  Eigen::Matrix3d JtJ;
+  for (int iter = 0; iter < 4; ++iter) {
+    Mat3 dR[3];
+    const Mat3 R = jacobian(x, dR);
+    JtJ = priorInfo;
+    Eigen::Vector3d Jtr = priorInfo * (degToRad(1.0) * (x - x0));
+    for (size_t k : use) {
+      const Vec3& dC0 = tracked_[idx[k]].tangent.d;
+      const Vec3 res = R * dC0 - observedCam[k];
+      Eigen::Matrix3d J;
+      for (int j = 0; j < 3; ++j) J.col(j) = dR[j] * dC0;
+      JtJ += weight * J.transpose() * J;
+      Jtr += weight * J.transpose() * res;
+    }
+    const Eigen::Vector3d deltaRad = -JtJ.ldlt().solve(Jtr);
+    x += deltaRad * radToDeg(1.0);
+    if (deltaRad.norm() < 1e-10) break;
+  }
+  const Eigen::Vector3d step = x - x0;
+  if (!x.allFinite()) return false;
+  if (!wide && step.cwiseAbs().maxCoeff() > options_.maxStepDeg) return false;
+  covarianceRad2_ = JtJ.inverse();
+  correction_.rollDeg = x(0);
+  correction_.pitchDeg = x(1);
+  correction_.azimuthDeg = wrapDeg(x(2));
+  return true;
+}
+
+}  // namespace vantage

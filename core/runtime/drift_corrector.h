@@ -1,0 +1,128 @@
+// Vision-based drift correction (paper sections 3.4 and 4), synchronous: one call per
+// camera frame. DriftCompensator runs it on its own thread for the runtime.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/vision/landmark.h"
+
+namespace vantage {
+
+enum class CorrectionMode {
+  kPaper,  // eqs. (1)-(3): azimuth only
+  kFull,   // azimuth, pitch and roll offsets from a least-squares fit of all matches
+};
+
+struct CompensatorOptions {
+  int searchHalfWidthPx = 5;   // m: horizontal search +-m in the roll-removed target
+  int searchHalfHeightPx = 3;  // n: vertical search +-n
+  MatchOptions match;          // SSD or ZNCC, and the similarity threshold
+  CorrectionMode mode = CorrectionMode::kPaper;
+  int minReliable = 1;  // update only when at least this many landmarks are reliable
+  // Outlier rejection: a landmark whose azimuth correction is further than
+  // max(outlierMadFactor * 1.4826 * MAD, outlierFloorDeg) from the median is dropped.
+  double outlierMadFactor = 3.0;
+  double outlierFloorDeg = 0.05;
+  // A single update larger than this is a jump (a mismatch): it is not applied.
+  double maxStepDeg = 1.0;
+  // Re-acquisition: after this many frames with landmarks in view but no update, search
+  // +-reacquireHalfRangePx coarse-to-fine until enough landmarks agree again.
+  bool reacquire = true;
+  int lostAfterFrames = 10;
+  int reacquireHalfRangePx = 50;
+  double reacquireAgreementDeg = 0.3;  // reliable wide matches must agree within this
+  // Full mode filters the offsets over time: between frames each may wander as a random
+  // walk of this many deg per sqrt(s) (the sensor's drift, scale-factor and tilt errors),
+  // and a match is taken as accurate to matchSigmaPx. A landmark whose innovation exceeds
+  // innovationGateSigma is dropped, so a single landmark can update without a mismatch
+  // pulling the view away.
+  double azimuthWalkDegPerSqrtSec = 0.3;
+  double tiltWalkDegPerSqrtSec = 0.1;
+  double matchSigmaPx = 0.3;
+  double innovationGateSigma = 6.0;
+
+  // Empty when valid, else what is wrong.
+  std::string check() const;
+};
+
+// Offsets added to the sensor's Euler angles of R_VW: the corrected orientation is
+// (phi + roll, psi + pitch, theta + azimuth). Paper mode only moves azimuth (theta_d).
+struct DriftCorrection {
+  double azimuthDeg = 0.0;
+  double pitchDeg = 0.0;
+  double rollDeg = 0.0;
+  Mat3 apply(const Mat3& R_VW_sensor) const;
+};
+
+struct LandmarkObservation {
+  int id = 0;
+  bool visible = false;   // its target fits inside the image
+  bool reliable = false;  // matched with enough similarity, not on the window border
+  bool used = false;      // reliable and not rejected as an outlier
+  bool wideSearch = false;
+  Vec2 predictedPx = Vec2::Zero();
+  Vec2 observedPx = Vec2::Zero();                      // valid when reliable
+  Eigen::Matrix2d axes = Eigen::Matrix2d::Identity();  // target axes in the image
+  cv::Size targetSize;
+  MatchResult match;
+  double dAzimuthDeg = 0.0;  // eq. (2) for this landmark
+  double residualPx = 0.0;   // observed vs projected with the updated correction
+};
+
+struct FrameResult {
+  int64_t tNs = 0;
+  int visible = 0, reliable = 0, used = 0;
+  bool updated = false;
+  bool reacquiring = false;  // the wide search ran on this frame
+  DriftCorrection before, after;
+  double costUs = 0.0;  // wall time of this correction step
+  std::vector<LandmarkObservation> landmarks;
+};
+
+class DriftCorrector {
+ public:
+  DriftCorrector(const CameraIntrinsics& camera, std::vector<Landmark> landmarks,
+                 const CompensatorOptions& options);
+
+  // One frame (CV_8UC1 of the camera's size) with the sensor's R_VW at its time (eq. 5).
+  FrameResult processFrame(int64_t tNs, const cv::Mat& image, const Mat3& R_VW_sensor);
+
+  const DriftCorrection& correction() const { return correction_; }
+  // Tracks one more landmark from the next frame on (the correction is kept).
+  void addLandmark(const Landmark& landmark);
+  // Replaces the correction; full mode then treats it as unknown (its filter restarts).
+  void setCorrection(const DriftCorrection& c);
+  const std::vector<Landmark>& landmarks() const { return landmarks_; }
+  const CompensatorOptions& options() const { return options_; }
+  const PinholeCamera& camera() const { return camera_; }
+  bool lost() const { return framesWithoutUpdate_ >= options_.lostAfterFrames; }
+
+ private:
+  struct Tracked {
+    const Landmark* landmark;
+    TangentFrame tangent;
+  };
+  bool observe(const Tracked& t, const cv::Mat& image, const Mat3& R_pred, bool wide,
+               LandmarkObservation& obs);
+  void rebuildTracked();
+  bool updatePaper(FrameResult& r, const Mat3& R_sensor, bool wide);
+  bool updateFull(FrameResult& r, const Mat3& R_sensor, bool wide);
+
+  PinholeCamera camera_;
+  std::vector<Landmark> landmarks_;
+  std::vector<Tracked> tracked_;
+  CompensatorOptions options_;
+  DriftCorrection correction_;
+  // Full mode: covariance of (roll, pitch, azimuth) offsets in rad^2, and when it was last
+  // propagated.
+  Eigen::Matrix3d covarianceRad2_;
+  std::optional<int64_t> lastTNs_;
+  int framesWithoutUpdate_ = 0;
+  cv::Mat target_;  // reused buffer
+};
+
+}  // namespace vantage

@@ -1,0 +1,191 @@
+#include "core/runtime/drift_corrector.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "tests/core/scene_fixture.h"
+
+namespace vantage {
+namespace {
+
+// Landmarks captured at the truth around azimuth 0..60, then frames rendered at the truth
+// while the "sensor" reports the truth with injected errors.
+class DriftCorrectorTest : public ::testing::Test {
+ protected:
+  DriftCorrectorTest()
+      : view_(test::cityPanorama(), CameraIntrinsics::paperCamera()), camera_(view_.intrinsics()) {
+    for (double az : {0.0, 30.0, 60.0}) {
+      auto picked =
+          test::pickLandmarks(view_, fromEuler(0, 0, az), 4, static_cast<int>(landmarks_.size()));
+      landmarks_.insert(landmarks_.end(), picked.begin(), picked.end());
+    }
+  }
+
+  // Truth along a slow pan from azimuth 10 to 50 with a little pitch and the given roll.
+  static Mat3 truthAt(int frame, double rollDeg = 0.0) {
+    return fromEuler(rollDeg, 2.0 * std::sin(frame * 0.05), 10.0 + 0.4 * frame);
+  }
+
+  PanoramaCamera view_;
+  PinholeCamera camera_;
+  std::vector<Landmark> landmarks_;
+};
+
+TEST_F(DriftCorrectorTest, ConvergesOnConstantAzimuthOffset) {
+  ASSERT_GE(landmarks_.size(), 8u);
+  DriftCorrector corrector(view_.intrinsics(), landmarks_, CompensatorOptions{});
+  const double driftDeg = 0.3;  // within the +-5 px window (0.38 deg)
+  for (int f = 0; f < 60; ++f) {
+    const Mat3 truth = truthAt(f);
+    const EulerZXY e = toEuler(truth);
+    const Mat3 sensor = fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg + driftDeg);
+    const FrameResult r = corrector.processFrame(f, view_.render(truth), sensor);
+    EXPECT_GE(r.visible, 2) << f;
+  }
+  EXPECT_NEAR(corrector.correction().azimuthDeg, -driftDeg, 0.02);
+  const Mat3 last = truthAt(59);
+  const EulerZXY e = toEuler(last);
+  const Mat3 corrected =
+      corrector.correction().apply(fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg + driftDeg));
+  EXPECT_LT(rotationAngleDeg(corrected, last), 0.02);
+}
+
+TEST_F(DriftCorrectorTest, FollowsARampOfDrift) {
+  DriftCorrector corrector(view_.intrinsics(), landmarks_, CompensatorOptions{});
+  double worstLateDeg = 0;
+  for (int f = 0; f < 100; ++f) {
+    const double driftDeg = 0.004 * f;  // 0.4 deg over the run: far faster than a FOG drifts
+    const Mat3 truth = truthAt(f);
+    const EulerZXY e = toEuler(truth);
+    corrector.processFrame(f, view_.render(truth),
+                           fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg + driftDeg));
+    if (f >= 20)
+      worstLateDeg = std::max(worstLateDeg, std::abs(corrector.correction().azimuthDeg + driftDeg));
+  }
+  // It lags the ramp by at most about one frame's worth of drift.
+  EXPECT_LT(worstLateDeg, 0.02);
+}
+
+TEST_F(DriftCorrectorTest, SignOfEq1HoldsForAnyRoll) {
+  for (double roll : {-30.0, 0.0, 30.0}) {
+    DriftCorrector corrector(view_.intrinsics(), landmarks_, CompensatorOptions{});
+    for (int f = 0; f < 30; ++f) {
+      const Mat3 truth = truthAt(f, roll);
+      const EulerZXY e = toEuler(truth);
+      corrector.processFrame(f, view_.render(truth),
+                             fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg - 0.25));
+    }
+    EXPECT_NEAR(corrector.correction().azimuthDeg, 0.25, 0.02) << "roll " << roll;
+  }
+}
+
+TEST_F(DriftCorrectorTest, OccludedLandmarkIsRejectedNotAveragedIn) {
+  DriftCorrector corrector(view_.intrinsics(), landmarks_, CompensatorOptions{});
+  const double driftDeg = 0.2;
+  int occludedId = -1;
+  for (int f = 0; f < 40; ++f) {
+    const Mat3 truth = truthAt(f);
+    cv::Mat frame = view_.render(truth);
+    // Cover the first landmark in view with a flat patch (a passer-by's coat).
+    for (const Landmark& lm : landmarks_) {
+      const Projection p = camera_.project(truth * lm.directionC0);
+      if (!camera_.isInside(p.pixel, 40)) continue;
+      if (occludedId < 0) occludedId = lm.id;
+      if (lm.id != occludedId) continue;
+      cv::rectangle(frame, cv::Rect(int(p.pixel.x()) - 30, int(p.pixel.y()) - 30, 60, 60),
+                    cv::Scalar(90), cv::FILLED);
+    }
+    const EulerZXY e = toEuler(truth);
+    const FrameResult r =
+        corrector.processFrame(f, frame, fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg + driftDeg));
+    for (const LandmarkObservation& o : r.landmarks) {
+      if (o.id == occludedId && o.visible) {
+        EXPECT_FALSE(o.reliable) << "frame " << f << " similarity " << o.match.similarity;
+        EXPECT_FALSE(o.used);
+      }
+    }
+  }
+  ASSERT_GE(occludedId, 0);
+  EXPECT_NEAR(corrector.correction().azimuthDeg, -driftDeg, 0.02);
+}
+
+TEST_F(DriftCorrectorTest, ZnccMatchesThroughBrightnessChange) {
+  CompensatorOptions options;
+  options.match.score = MatchScore::kZncc;
+  options.match.minSimilarity = 0.8;
+  for (double gain : {0.6, 1.4}) {
+    DriftCorrector corrector(view_.intrinsics(), landmarks_, options);
+    int reliable = 0, visible = 0;
+    for (int f = 0; f < 30; ++f) {
+      const Mat3 truth = truthAt(f);
+      cv::Mat frame;
+      view_.render(truth).convertTo(frame, CV_8U, gain);
+      const EulerZXY e = toEuler(truth);
+      const FrameResult r =
+          corrector.processFrame(f, frame, fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg + 0.2));
+      reliable += r.reliable;
+      visible += r.visible;
+    }
+    EXPECT_GT(reliable, 0.8 * visible) << "gain " << gain;
+    EXPECT_NEAR(corrector.correction().azimuthDeg, -0.2, 0.02) << "gain " << gain;
+  }
+}
+
+TEST_F(DriftCorrectorTest, FullModeRecoversPitchAndRollOffsets) {
+  CompensatorOptions options;
+  options.mode = CorrectionMode::kFull;
+  DriftCorrector corrector(view_.intrinsics(), landmarks_, options);
+  for (int f = 0; f < 90; ++f) {
+    const Mat3 truth = truthAt(f);
+    const EulerZXY e = toEuler(truth);
+    corrector.processFrame(f, view_.render(truth),
+                           fromEuler(e.rollDeg + 0.5, e.pitchDeg + 0.5, e.azimuthDeg + 0.2));
+  }
+  EXPECT_NEAR(corrector.correction().azimuthDeg, -0.2, 0.02);
+  EXPECT_NEAR(corrector.correction().pitchDeg, -0.5, 0.02);
+  EXPECT_NEAR(corrector.correction().rollDeg, -0.5, 0.05);
+}
+
+TEST_F(DriftCorrectorTest, ReacquiresFromThreeDegrees) {
+  DriftCorrector corrector(view_.intrinsics(), landmarks_, CompensatorOptions{});
+  int recoveredAt = -1;
+  for (int f = 0; f < 30; ++f) {  // one second at 30 fps
+    const Mat3 truth = truthAt(f);
+    const EulerZXY e = toEuler(truth);
+    corrector.processFrame(f, view_.render(truth),
+                           fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg + 3.0));
+    if (recoveredAt < 0 && std::abs(corrector.correction().azimuthDeg + 3.0) < 0.02)
+      recoveredAt = f;
+  }
+  EXPECT_GE(recoveredAt, 0) << "still off by " << corrector.correction().azimuthDeg + 3.0;
+  EXPECT_NEAR(corrector.correction().azimuthDeg, -3.0, 0.02);
+}
+
+TEST_F(DriftCorrectorTest, NoUpdateWithoutEnoughLandmarks) {
+  CompensatorOptions options;
+  options.minReliable = 2;
+  std::vector<Landmark> one(landmarks_.begin(), landmarks_.begin() + 1);
+  DriftCorrector corrector(view_.intrinsics(), one, options);
+  for (int f = 0; f < 10; ++f) {
+    const Mat3 truth = truthAt(f);
+    const EulerZXY e = toEuler(truth);
+    const FrameResult r = corrector.processFrame(
+        f, view_.render(truth), fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg + 0.2));
+    EXPECT_FALSE(r.updated);
+  }
+  EXPECT_EQ(corrector.correction().azimuthDeg, 0.0);
+}
+
+TEST(CompensatorOptions, CheckNamesTheProblem) {
+  CompensatorOptions o;
+  EXPECT_TRUE(o.check().empty());
+  o.minReliable = 0;
+  EXPECT_NE(o.check().find("minReliable"), std::string::npos);
+  o = CompensatorOptions{};
+  o.searchHalfWidthPx = 0;
+  EXPECT_NE(o.check().find("search window"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vantage
