@@ -18,6 +18,7 @@
 #include "core/sensor/sensor_track.h"
 #include "core/site/site_document.h"
 #include "core/site/site_file.h"
+#include "core/util/clock.h"
 #include "core/vision/landmark_selector.h"
 
 using namespace vantage;
@@ -27,13 +28,6 @@ namespace {
 struct CliError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-std::string nowUtc() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
 
 std::string describeCamera(const CameraIntrinsics& k) {
   char buf[160];
@@ -104,15 +98,6 @@ void printLandmark(const Landmark& lm) {
               lm.quality.weakTexture ? "  [weak texture]" : "",
               lm.quality.weakUniqueness ? "  [weak uniqueness]" : "",
               lm.enabled ? "" : "  (disabled)");
-}
-
-CaptureOptions captureOptionsOf(const Site& site) {
-  CaptureOptions c;
-  c.templateSizePx = site.matcher.templateSizePx;
-  c.searchHalfWidthPx = site.matcher.compensator.searchHalfWidthPx;
-  c.searchHalfHeightPx = site.matcher.compensator.searchHalfHeightPx;
-  c.score = site.matcher.compensator.match.score;
-  return c;
 }
 
 }  // namespace
@@ -297,7 +282,7 @@ int main(int argc, char** argv) {
       std::ostringstream method;
       method << "visual cue (paper 5.2): " << std::filesystem::path(recording).filename().string()
              << " frame " << frame << ", " << avg.count << " sensor samples averaged";
-      doc.execute(commands::setCalibration(c, {true, nowUtc(), method.str()}));
+      doc.execute(commands::setCalibration(c, {true, utcNow(), method.str()}));
       std::printf("R_ST^0 from %d samples (spread %.4f deg)\n", avg.count, avg.spreadDeg);
       std::printf("phi_SV %.4f  psi_SV %.4f  theta_SV %.4f  theta_TW %.4f deg\n", c.phiSVDeg,
                   c.psiSVDeg, c.thetaSVDeg, c.thetaTWDeg);
@@ -319,7 +304,7 @@ int main(int argc, char** argv) {
                      "warning: the site's %zu landmarks were captured with the old calibration; "
                      "capture them again\n",
                      s.landmarks.size());
-      corr.capture = captureOptionsOf(s);
+      corr.capture = captureOptionsOf(s.matcher);
       const CorrespondenceSet set = collectCorrespondences(rec, s.calibration, corr);
       std::printf("frames %" PRId64 "..%" PRId64
                   ": %d looked at, %d features picked in %d frames, "
@@ -368,7 +353,7 @@ int main(int argc, char** argv) {
         std::string base = s.calibrationInfo.method;
         for (const char* note : {"; theta_SV estimated", "; phi_SV, psi_SV, theta_SV estimated"})
           if (const size_t at = base.find(note); at != std::string::npos) base.resize(at);
-        doc.execute(commands::setCalibration(c, {true, nowUtc(), base + method}));
+        doc.execute(commands::setCalibration(c, {true, utcNow(), base + method}));
       }
     } else if (*cmdAdd) {
       const Recording rec = openRecordingFor(doc.site(), recording);
@@ -382,9 +367,9 @@ int main(int argc, char** argv) {
       const PinholeCamera camera(s.camera);
       const Mat3 R = viewAtFrame(s, rec, frame);
       std::string why;
-      auto lm =
-          captureLandmark(FrameReader(rec).read(frame), camera, R,
-                          landmarkDirection(camera, Vec2(x, y), R), captureOptionsOf(s), &why);
+      auto lm = captureLandmark(FrameReader(rec).read(frame), camera, R,
+                                landmarkDirection(camera, Vec2(x, y), R),
+                                captureOptionsOf(s.matcher), &why);
       if (!lm) throw CliError("cannot capture a landmark at " + pixelText + ": " + why);
       lm->id = s.nextLandmarkId();
       lm->label = label;
@@ -399,7 +384,7 @@ int main(int argc, char** argv) {
       const PinholeCamera camera(s.camera);
       LandmarkSelectorOptions options;
       options.count = count;
-      options.capture = captureOptionsOf(s);
+      options.capture = captureOptionsOf(s.matcher);
       std::vector<LandmarkCandidate> candidates;
       FrameReader reader(rec);
       const int64_t t0 = rec.frameTimesNs()[static_cast<size_t>(frame)];

@@ -5,12 +5,16 @@ add_library(vantage_core STATIC
   util/atomic_file.h
   util/base64.cpp
   util/base64.h
+  util/clock.cpp
+  util/clock.h
   util/json_text.h
   util/message_text.h
   util/sha256.cpp
   util/sha256.h
   util/svg_plot.cpp
   util/svg_plot.h
+  math/direction.cpp
+  math/direction.h
   math/error_stats.cpp
   math/error_stats.h
   math/rotation.cpp

@@ -60,11 +60,7 @@ std::optional<Landmark> AuthoringSession::captureAt(const Vec2& pixel, std::stri
     return std::nullopt;
   }
   const PinholeCamera camera(site().camera);
-  CaptureOptions o;
-  o.templateSizePx = site().matcher.templateSizePx;
-  o.searchHalfWidthPx = site().matcher.compensator.searchHalfWidthPx;
-  o.searchHalfHeightPx = site().matcher.compensator.searchHalfHeightPx;
-  o.score = site().matcher.compensator.match.score;
+  const CaptureOptions o = captureOptionsOf(site().matcher);
   std::optional<Landmark> lm =
       captureLandmark(greyFrame(), camera, *R_VW, landmarkDirection(camera, pixel, *R_VW), o, why);
   if (lm) lm->captureTNs = frameTNs();
@@ -157,10 +153,7 @@ int AuthoringSession::suggestLandmarks(int count) {
   if (!R_VW || !hasFrame()) return 0;
   LandmarkSelectorOptions o;
   o.count = static_cast<int>(site().landmarks.size()) + std::max(count, 1);
-  o.capture.templateSizePx = site().matcher.templateSizePx;
-  o.capture.searchHalfWidthPx = site().matcher.compensator.searchHalfWidthPx;
-  o.capture.searchHalfHeightPx = site().matcher.compensator.searchHalfHeightPx;
-  o.capture.score = site().matcher.compensator.match.score;
+  o.capture = captureOptionsOf(site().matcher);
   const PinholeCamera camera(site().camera);
   std::vector<LandmarkCandidate> found =
       findLandmarkCandidates(greyFrame(), camera, *R_VW, frameIndex(), o);

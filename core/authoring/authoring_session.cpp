@@ -9,23 +9,16 @@
 #include <mutex>
 
 #include "core/authoring/project_source.h"
+#include "core/math/direction.h"
 #include "core/sim/simulator.h"
 #include "core/site/site_file.h"
+#include "core/util/clock.h"
 
 namespace vantage {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string utcNow() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 // A project file says so in its "format"; anything else is read as a site file (whose
 // loader then names what is wrong with it).
@@ -445,7 +438,7 @@ void AuthoringSession::centreCueAt(const Vec2& pixel) {
   const PinholeCamera camera(site().camera);
   const Vec3 dW = Ry(thetaVW0Deg_).transpose() * camera.backProject(pixel);
   // A camera at Ry(a) looks along (-sin a, 0, -cos a).
-  setThetaVW0Deg(radToDeg(std::atan2(-dW.x(), -dW.z())));
+  setThetaVW0Deg(directionAzimuthDeg(dW));
 }
 
 CaptureResult AuthoringSession::capture() {

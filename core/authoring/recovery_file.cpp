@@ -16,6 +16,7 @@
 
 #include "core/site/site_file.h"
 #include "core/util/atomic_file.h"
+#include "core/util/clock.h"
 #include "core/util/sha256.h"
 
 namespace vantage {
@@ -69,15 +70,6 @@ void createFolders(const std::string& folder) {
                               "cannot create the recovery folder '" + sofar.string() + "'");
     }
   }
-}
-
-std::string utcNow() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  ::gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
 }
 
 // The recovery file's text, or the reason it cannot be read.

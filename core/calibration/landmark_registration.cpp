@@ -29,11 +29,7 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
   CompensatorOptions compensator = site.matcher.compensator;
   compensator.mode = CorrectionMode::kFull;  // the tilt error moves landmarks too
   DriftCorrector corrector(site.camera, site.landmarks, compensator);
-  CaptureOptions capture;
-  capture.templateSizePx = site.matcher.templateSizePx;
-  capture.searchHalfWidthPx = compensator.searchHalfWidthPx;
-  capture.searchHalfHeightPx = compensator.searchHalfHeightPx;
-  capture.score = compensator.match.score;
+  const CaptureOptions capture = captureOptionsOf(site.matcher);
 
   // Helpers: the strongest corners of the frame, found when the chain needs them.
   constexpr int kWantedInView = 3;

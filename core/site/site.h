@@ -31,6 +31,17 @@ struct SiteMatcher {
   CompensatorOptions compensator;  // m, n, score, thresholds, minimum reliable landmarks, mode
 };
 
+// How the tool and the tools capture templates for these matcher settings (N, and m, n and
+// the score for the uniqueness measure).
+inline CaptureOptions captureOptionsOf(const SiteMatcher& matcher) {
+  CaptureOptions c;
+  c.templateSizePx = matcher.templateSizePx;
+  c.searchHalfWidthPx = matcher.compensator.searchHalfWidthPx;
+  c.searchHalfHeightPx = matcher.compensator.searchHalfHeightPx;
+  c.score = matcher.compensator.match.score;
+  return c;
+}
+
 // A wireframe model drawn for calibration, relative to the site file's folder.
 struct ModelRef {
   std::string path;    // relative, '/'-separated, never leaving the site's folder

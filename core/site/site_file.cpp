@@ -21,6 +21,7 @@
 #include <sstream>
 #include <utility>
 
+#include "core/math/direction.h"
 #include "core/util/base64.h"
 #include "core/util/json_text.h"
 #include "core/util/sha256.h"
@@ -116,13 +117,6 @@ std::string fmt(double v) {
   std::ostringstream s;
   s << std::setprecision(10) << v;
   return s.str();
-}
-
-// The azimuth and elevation of a C0 direction written for people (docs/conventions.md):
-// azimuth atan2(-x, -z) in (-180, 180], elevation asin(y) of the normalised vector.
-double azimuthOfDeg(const Vec3& d) { return wrapDeg(radToDeg(std::atan2(-d.x(), -d.z()))); }
-double elevationOfDeg(const Vec3& d) {
-  return radToDeg(std::asin(std::clamp(d.y() / d.norm(), -1.0, 1.0)));
 }
 
 // True for well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF),
@@ -901,8 +895,8 @@ void readLandmarks(const Node& arr, std::optional<int> n, std::vector<Landmark>&
     const auto elevation = el.asNumber();
     if (unit) {
       const Vec3& d = lm.directionC0;
-      const double wantAz = azimuthOfDeg(d);
-      const double wantEl = elevationOfDeg(d);
+      const double wantAz = directionAzimuthDeg(d);
+      const double wantEl = directionElevationDeg(d);
       if (azimuth && !(std::fabs(angleDiffDeg(*azimuth, wantAz)) <= kSiteAngleToleranceDeg)) {
         az.fail(fmt(*azimuth) + " does not agree with direction_c0, whose azimuth is " +
                 fmt(wantAz) + " (tolerance " + fmt(kSiteAngleToleranceDeg) + " deg)");
@@ -1135,9 +1129,9 @@ json migrateFrom0_9(json doc) {
         const Vec3 v((*d)[0], (*d)[1], (*d)[2]);
         const double norm = v.norm();
         if (norm > 0 && std::isfinite(norm)) {
-          if (!l.contains("azimuth_deg")) l["azimuth_deg"] = azimuthOfDeg(v);
+          if (!l.contains("azimuth_deg")) l["azimuth_deg"] = directionAzimuthDeg(v);
           if (!l.contains("elevation_deg")) {
-            l["elevation_deg"] = elevationOfDeg(v);
+            l["elevation_deg"] = directionElevationDeg(v);
           }
         }
       }
@@ -1398,8 +1392,8 @@ class Writer {
     l["direction_c0"] = vec(ptr + "/direction_c0", lm.directionC0);
     const Vec3& d = lm.directionC0;
     const bool finite = d.allFinite() && d.norm() > 0;
-    l["azimuth_deg"] = finite ? azimuthOfDeg(d) : 0.0;
-    l["elevation_deg"] = finite ? elevationOfDeg(d) : 0.0;
+    l["azimuth_deg"] = finite ? directionAzimuthDeg(d) : 0.0;
+    l["elevation_deg"] = finite ? directionElevationDeg(d) : 0.0;
 
     ojson t = ojson::object();
     t["width"] = lm.tmpl.cols;

@@ -20,12 +20,6 @@ std::string LandmarkSelectorOptions::check() const {
   return err.str();
 }
 
-double directionAzimuthDeg(const Vec3& d) { return radToDeg(std::atan2(-d.x(), -d.z())); }
-
-double directionElevationDeg(const Vec3& d) {
-  return radToDeg(std::asin(std::clamp(d.normalized().y(), -1.0, 1.0)));
-}
-
 std::vector<LandmarkCandidate> findLandmarkCandidates(const cv::Mat& frame,
                                                       const PinholeCamera& camera, const Mat3& R_VW,
                                                       int64_t frameIndex,

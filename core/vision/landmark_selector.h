@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/math/direction.h"
 #include "core/vision/landmark.h"
 
 namespace vantage {
@@ -44,9 +45,5 @@ std::vector<LandmarkCandidate> findLandmarkCandidates(const cv::Mat& frame,
 std::vector<LandmarkCandidate> chooseLandmarks(std::vector<LandmarkCandidate> candidates,
                                                const LandmarkSelectorOptions& options,
                                                const std::vector<Landmark>& existing = {});
-
-// Azimuth and elevation of a C0 direction in degrees (docs/conventions.md).
-double directionAzimuthDeg(const Vec3& d);
-double directionElevationDeg(const Vec3& d);
 
 }  // namespace vantage
