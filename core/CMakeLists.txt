@@ -13,6 +13,7 @@ add_library(vantage_core STATIC
   util/sha256.h
   util/svg_plot.cpp
   util/svg_plot.h
+  util/text.h
   math/direction.cpp
   math/direction.h
   math/error_stats.cpp

@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "core/util/message_text.h"
+#include "core/util/text.h"
 
 namespace vantage {
 
@@ -29,13 +30,6 @@ namespace {
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
   throw RecordingError(where + ": " + what);
-}
-
-std::string_view trim(std::string_view s) {
-  auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
-  while (!s.empty() && space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && space(s.back())) s.remove_suffix(1);
-  return s;
 }
 
 std::vector<std::string_view> splitOn(std::string_view line, char sep) {

@@ -23,17 +23,12 @@
 #include <thread>
 
 #include "core/util/message_text.h"
+#include "core/util/text.h"
 
 namespace vantage {
 namespace {
 
 bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && isBlank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && isBlank(s.back())) s.remove_suffix(1);
-  return s;
-}
 
 bool fail(std::string* why, std::string message) {
   if (why) *why = std::move(message);

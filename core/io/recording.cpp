@@ -15,6 +15,7 @@
 #include <system_error>
 
 #include "core/util/message_text.h"
+#include "core/util/text.h"
 
 namespace vantage {
 
@@ -418,12 +419,6 @@ void appendQuat(std::string& out, const Quat& q) {
     out += ',';
     appendDouble(out, v);
   }
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
 }
 
 void splitCommas(std::string_view line, std::vector<std::string_view>& out) {
