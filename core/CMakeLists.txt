@@ -5,8 +5,15 @@ add_library(vantage_core STATIC
   util/atomic_file.h
   util/base64.cpp
   util/base64.h
+  util/bounded_file.cpp
+  util/bounded_file.h
+  util/bounded_json.cpp
+  util/bounded_json.h
   util/clock.cpp
   util/clock.h
+  util/confined_path.cpp
+  util/confined_path.h
+  util/json_pointer.h
   util/json_text.h
   util/message_text.h
   util/sha256.cpp
@@ -20,6 +27,7 @@ add_library(vantage_core STATIC
   math/error_stats.h
   math/rotation.cpp
   math/rotation.h
+  math/timed_interpolation.h
   sensor/camera.cpp
   sensor/camera.h
   sensor/panorama.cpp

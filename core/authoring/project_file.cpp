@@ -18,6 +18,8 @@
 
 #include "core/sim/sensor_model.h"
 #include "core/util/atomic_file.h"
+#include "core/util/bounded_file.h"
+#include "core/util/bounded_json.h"
 #include "core/util/json_text.h"
 #include "core/util/message_text.h"
 
@@ -320,21 +322,11 @@ std::string joinLines(const std::string& file, const std::vector<std::string>& l
 }
 
 std::string readFileText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw ProjectFileError(path + ": cannot open: " + std::strerror(errno));
+  try {
+    return readFileBounded(path, kMaxProjectBytes);
+  } catch (const FileReadError& e) {
+    throw ProjectFileError(e.what());
   }
-  std::string text;
-  char buffer[65536];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    text.append(buffer, static_cast<size_t>(in.gcount()));
-    if (text.size() > kMaxProjectBytes) {
-      throw ProjectFileError(path + ": more than " + std::to_string(kMaxProjectBytes) +
-                             " bytes: not a project file");
-    }
-  }
-  if (in.bad()) throw ProjectFileError(path + ": cannot read: " + std::strerror(errno));
-  return text;
 }
 
 }  // namespace
@@ -344,35 +336,21 @@ Project parseProject(const std::string& jsonText, const std::string& file) {
     throw ProjectFileError(joinLines(
         file, {"more than " + std::to_string(kMaxProjectBytes) + " bytes: not a project file"}));
   }
-  // Duplicate keys are refused (readers disagree on which one counts): one set of keys per
-  // open object.
-  std::vector<std::set<std::string>> openObjects;
-  std::string duplicate;
-  const json::parser_callback_t noteKeys = [&](int, json::parse_event_t event, json& parsed) {
-    if (event == json::parse_event_t::object_start) {
-      openObjects.emplace_back();
-    } else if (event == json::parse_event_t::object_end) {
-      if (!openObjects.empty()) openObjects.pop_back();
-    } else if (event == json::parse_event_t::key && !openObjects.empty()) {
-      if (!openObjects.back().insert(parsed.get<std::string>()).second && duplicate.empty()) {
-        duplicate = parsed.get<std::string>();
-      }
+  JsonLimits limits;
+  limits.maxBytes = kMaxProjectBytes;
+  JsonProblem problem;
+  const std::optional<json> parsed = parseJsonBounded(jsonText, limits, &problem);
+  if (!parsed) {
+    std::string message = problem.message;
+    if (!problem.duplicateKey.empty()) {
+      message = "duplicate key " + inQuotes(problem.duplicateKey) +
+                " (each key may appear once per object)";
+    } else if (!problem.pointer.empty()) {
+      message += " (at " + problem.pointer + ")";
     }
-    return true;
-  };
-  json doc;
-  try {
-    doc = json::parse(jsonText, noteKeys);
-  } catch (const json::parse_error& e) {
-    std::string message = e.what();  // "[json.exception.parse_error.101] parse error at ..."
-    const size_t tag = message.find("] ");
-    if (tag != std::string::npos) message.erase(0, tag + 2);
-    throw ProjectFileError(joinLines(file, {"invalid JSON: " + message}));
+    throw ProjectFileError(joinLines(file, {message}));
   }
-  if (!duplicate.empty()) {
-    throw ProjectFileError(joinLines(
-        file, {"duplicate key " + inQuotes(duplicate) + " (each key may appear once per object)"}));
-  }
+  const json& doc = *parsed;
   Reader reader;
   Project project = readDocument(reader, doc);
   if (!reader.ok()) throw ProjectFileError(joinLines(file, reader.problems()));

@@ -16,6 +16,7 @@
 
 #include "core/site/site_file.h"
 #include "core/util/atomic_file.h"
+#include "core/util/bounded_file.h"
 #include "core/util/clock.h"
 #include "core/util/sha256.h"
 
@@ -74,25 +75,12 @@ void createFolders(const std::string& folder) {
 
 // The recovery file's text, or the reason it cannot be read.
 std::optional<std::string> readCapped(const std::string& path, std::string& why) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    why = std::string("cannot open: ") + std::strerror(errno);
+  try {
+    return readFileBounded(path, kMaxRecoveryBytes);
+  } catch (const FileReadError& e) {
+    why = e.reason();
     return std::nullopt;
   }
-  std::string text;
-  char buffer[65536];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    text.append(buffer, static_cast<size_t>(in.gcount()));
-    if (text.size() > kMaxRecoveryBytes) {
-      why = "more than " + std::to_string(kMaxRecoveryBytes) + " bytes: not a recovery file";
-      return std::nullopt;
-    }
-  }
-  if (in.bad()) {
-    why = "cannot read";
-    return std::nullopt;
-  }
-  return text;
 }
 
 // The work in a recovery file's text, or why it is not usable.

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string_view>
 
+#include "core/math/timed_interpolation.h"
 #include "core/util/message_text.h"
 #include "core/util/text.h"
 
@@ -342,13 +343,10 @@ struct StampedQuat {
 
 // Slerp between the samples around tNs; nullopt outside their time span.
 std::optional<Quat> interpolate(const std::vector<StampedQuat>& samples, int64_t tNs) {
-  if (samples.empty() || tNs < samples.front().tNs || tNs > samples.back().tNs) return std::nullopt;
-  const auto after = std::upper_bound(samples.begin(), samples.end(), tNs,
-                                      [](int64_t t, const StampedQuat& s) { return t < s.tNs; });
-  const StampedQuat& a = *(after - 1);
-  if (a.tNs == tNs || after == samples.end()) return a.q;
-  const double f = static_cast<double>(tNs - a.tNs) / static_cast<double>(after->tNs - a.tNs);
-  return a.q.slerp(f, after->q).normalized();
+  const std::optional<Quat> q = slerpAtTime(
+      samples, tNs, [](const StampedQuat& s) { return s.q; }, OutsideSpan::kNone);
+  if (!q) return std::nullopt;
+  return q->normalized();
 }
 
 // EuRoC's q_RS: the body (EuRoC calls it S) in the world R, p_R = R(q_RS) p_B: our R_RB.

@@ -14,6 +14,9 @@
 #include <string_view>
 #include <system_error>
 
+#include "core/math/timed_interpolation.h"
+#include "core/util/bounded_file.h"
+#include "core/util/bounded_json.h"
 #include "core/util/message_text.h"
 #include "core/util/text.h"
 
@@ -432,13 +435,31 @@ void splitCommas(std::string_view line, std::vector<std::string_view>& out) {
   }
 }
 
+// Files of a recording are read only when they are regular files (a FIFO or a device would
+// block or never end) of a plausible size; `name` is the file as messages call it.
+constexpr size_t kMaxMetaBytes = size_t{16} << 20;
+constexpr size_t kMaxCsvBytes = size_t{4} << 30;
+constexpr size_t kMaxVideoBytes = size_t{256} << 30;
+constexpr size_t kMaxPngBytes = size_t{256} << 20;
+
+void requireRegularFile(const fs::path& path, const std::string& name, size_t maxBytes) {
+  try {
+    checkRegularFile(path.string(), maxBytes);
+  } catch (const FileReadError& e) {
+    fail(name, e.reason());
+  }
+}
+
 // Streams a CSV file with a fixed header, line by line, naming file and line in errors.
 class CsvReader {
  public:
   CsvReader(const fs::path& path, std::string name, const char* header, bool dropUnterminatedLast)
       : name_(std::move(name)), dropUnterminatedLast_(dropUnterminatedLast) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) fail(name_, "missing");
+    requireRegularFile(path, name_, kMaxCsvBytes);
     in_.open(path, std::ios::binary);
-    if (!in_) fail(name_, fs::exists(path) ? "cannot be opened" : "missing");
+    if (!in_) fail(name_, "cannot be opened");
     std::string first;
     if (!std::getline(in_, first))
       fail(name_, std::string("empty, expected the header ") + inQuotes(header));
@@ -757,14 +778,26 @@ Recording Recording::open(const std::string& dir, const RecordingOpenOptions& op
   rec.dir_ = dir;
 
   const fs::path metaPath = root / kMetaFile;
-  std::ifstream metaIn(metaPath, std::ios::binary);
-  if (!metaIn) fail(kMetaFile, "missing (is " + inQuotes(dir) + " a recording folder?)");
-  json j;
+  if (!fs::exists(metaPath, ec))
+    fail(kMetaFile, "missing (is " + inQuotes(dir) + " a recording folder?)");
+  std::string metaText;
   try {
-    j = json::parse(metaIn);
-  } catch (const json::exception& e) {
-    fail(kMetaFile, std::string("not valid JSON: ") + e.what());
+    metaText = readFileBounded(metaPath.string(), kMaxMetaBytes);
+  } catch (const FileReadError& e) {
+    fail(kMetaFile, e.reason());
   }
+  JsonLimits limits;
+  limits.maxBytes = kMaxMetaBytes;
+  limits.maxDepth = 64;
+  JsonProblem problem;
+  std::optional<json> metaJson = parseJsonBounded(metaText, limits, &problem);
+  if (!metaJson) {
+    std::string what = problem.message;
+    if (what.rfind("invalid JSON: ", 0) == 0) what.erase(0, 14);
+    if (!problem.pointer.empty()) what = problem.pointer + ": " + what;
+    fail(kMetaFile, "not valid JSON: " + what);
+  }
+  const json j = std::move(*metaJson);
   ParsedMeta parsed = parseMeta(j);
   rec.meta_ = std::move(parsed.meta);
   const bool partial = !rec.meta_.complete;
@@ -849,6 +882,7 @@ Recording Recording::open(const std::string& dir, const RecordingOpenOptions& op
   } else {
     const fs::path avi = root / kFramesAvi;
     if (!fs::exists(avi, ec)) fail(kFramesAvi, "missing");
+    requireRegularFile(avi, kFramesAvi, kMaxVideoBytes);
     cv::VideoCapture cap(avi.string(), cv::CAP_FFMPEG);
     if (!cap.isOpened())
       fail(kFramesAvi, partial ? "cannot be opened (the writer was probably killed before the "
@@ -884,6 +918,7 @@ struct FrameReader::Impl {
       const std::string rel = pngRelPath(index);
       std::error_code ec;
       if (!fs::exists(dir / rel, ec)) fail(rel, "missing");
+      requireRegularFile(dir / rel, rel, kMaxPngBytes);
       cv::Mat image;
       try {
         image = cv::imread((dir / rel).string(), cv::IMREAD_UNCHANGED);
@@ -894,6 +929,7 @@ struct FrameReader::Impl {
     }
     const std::string name = std::string(kFramesAvi) + " frame " + std::to_string(index);
     if (nextVideoIndex < 0) {
+      requireRegularFile(dir / kFramesAvi, kFramesAvi, kMaxVideoBytes);
       video.open((dir / kFramesAvi).string(), cv::CAP_FFMPEG);
       if (!video.isOpened()) fail(kFramesAvi, "cannot be opened");
       nextVideoIndex = 0;
@@ -934,15 +970,10 @@ cv::Mat Recording::readFrame(int64_t index) const { return FrameReader(*this).re
 // Replay
 
 std::optional<TruthSample> interpolateTruth(const std::vector<TruthSample>& truth, int64_t tNs) {
-  if (truth.empty() || tNs < truth.front().tNs || tNs > truth.back().tNs) return std::nullopt;
-  const auto after = std::upper_bound(
-      truth.begin(), truth.end(), tNs,
-      [](int64_t t, const TruthSample& s) { return t < s.tNs; });  // first sample with t > tNs
-  const TruthSample& a = *(after - 1);
-  if (a.tNs == tNs || after == truth.end()) return TruthSample{tNs, a.R_VW};
-  const TruthSample& b = *after;
-  const double s = static_cast<double>(tNs - a.tNs) / static_cast<double>(b.tNs - a.tNs);
-  return TruthSample{tNs, canonical(a.R_VW.slerp(s, b.R_VW))};
+  const std::optional<Quat> q = slerpAtTime(
+      truth, tNs, [](const TruthSample& s) { return s.R_VW; }, OutsideSpan::kNone);
+  if (!q) return std::nullopt;
+  return TruthSample{tNs, canonical(*q)};
 }
 
 namespace {

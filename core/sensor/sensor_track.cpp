@@ -2,18 +2,13 @@
 
 #include <algorithm>
 
+#include "core/math/timed_interpolation.h"
+
 namespace vantage {
 
 std::optional<Quat> sensorAt(const std::vector<SensorSample>& samples, int64_t tNs) {
-  if (samples.empty()) return std::nullopt;
-  if (tNs <= samples.front().tNs) return samples.front().R_ST;
-  if (tNs >= samples.back().tNs) return samples.back().R_ST;
-  const auto after = std::lower_bound(samples.begin(), samples.end(), tNs,
-                                      [](const SensorSample& s, int64_t t) { return s.tNs < t; });
-  const auto before = after - 1;
-  const double a =
-      static_cast<double>(tNs - before->tNs) / static_cast<double>(after->tNs - before->tNs);
-  return before->R_ST.slerp(a, after->R_ST);
+  return slerpAtTime(
+      samples, tNs, [](const SensorSample& s) { return s.R_ST; }, OutsideSpan::kHold);
 }
 
 SensorAverage averageSensor(const std::vector<SensorSample>& samples, int64_t t0Ns, int64_t t1Ns) {

@@ -1,11 +1,6 @@
 #include "core/site/site_file.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <climits>
 #include <cmath>
 #include <cstring>
@@ -23,7 +18,12 @@
 
 #include "core/math/direction.h"
 #include "core/util/base64.h"
+#include "core/util/bounded_file.h"
+#include "core/util/bounded_json.h"
+#include "core/util/confined_path.h"
+#include "core/util/json_pointer.h"
 #include "core/util/json_text.h"
+#include "core/util/message_text.h"
 #include "core/util/sha256.h"
 
 #ifndef VANTAGE_VERSION
@@ -67,50 +67,6 @@ class Problems {
   size_t dropped_ = 0;
 };
 
-// RFC 6901: '~' is written "~0" and '/' "~1" inside a reference token.
-std::string escapeToken(std::string_view token) {
-  std::string out;
-  out.reserve(token.size());
-  for (char c : token) {
-    if (c == '~') {
-      out += "~0";
-    } else if (c == '/') {
-      out += "~1";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
-std::string child(const std::string& pointer, std::string_view key) {
-  return pointer + "/" + escapeToken(key);
-}
-std::string child(const std::string& pointer, size_t index) {
-  return pointer + "/" + std::to_string(index);
-}
-
-// Printable ASCII copy of text from a file, for messages: other bytes as \xNN, cut short.
-std::string printable(std::string_view text, size_t maxChars = 80) {
-  static const char* kDigits = "0123456789abcdef";
-  std::string out;
-  for (size_t i = 0; i < text.size(); ++i) {
-    if (out.size() >= maxChars) {
-      out += "...";
-      break;
-    }
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      out += "\\x";
-      out += kDigits[c >> 4];
-      out += kDigits[c & 15];
-    }
-  }
-  return out;
-}
-
 std::string quote(std::string_view text) { return "\"" + printable(text) + "\""; }
 
 std::string fmt(double v) {
@@ -151,145 +107,22 @@ bool isValidUtf8(std::string_view s) {
   return true;
 }
 
-// ---------------------------------------------------------------------------------------
-// Parsing JSON text with limits
-//
-// A SAX handler that builds the document like nlohmann's own DOM parser, but refuses
-// duplicate keys (which readers resolve differently), nesting beyond the limit, too many
-// values and oversized strings, and says where each problem is as a JSON Pointer.
-
-class DomBuilder : public nlohmann::json_sax<json> {
- public:
-  explicit DomBuilder(Problems& problems) : problems_(problems) {}
-
-  json root;
-  bool failed() const { return failed_; }
-
-  bool null() override { return put(json(nullptr)); }
-  bool boolean(bool v) override { return put(json(v)); }
-  bool number_integer(number_integer_t v) override { return put(json(v)); }
-  bool number_unsigned(number_unsigned_t v) override { return put(json(v)); }
-  bool number_float(number_float_t v, const string_t& text) override {
-    if (!std::isfinite(v)) return fail(here(), "number " + quote(text) + " is out of range");
-    return put(json(v));
-  }
-  bool string(string_t& v) override {
-    if (v.size() > lim::kMaxStringBytes) {
-      return fail(here(), "string of " + std::to_string(v.size()) +
-                              " bytes, more than the limit of " +
-                              std::to_string(lim::kMaxStringBytes));
-    }
-    return put(json(std::move(v)));
-  }
-  bool binary(binary_t&) override { return fail(here(), "binary values are not JSON"); }
-  bool start_object(std::size_t) override { return open(json::object()); }
-  bool start_array(std::size_t) override { return open(json::array()); }
-  bool end_object() override { return close(); }
-  bool end_array() override { return close(); }
-  bool key(string_t& k) override {
-    if (k.size() > lim::kMaxKeyBytes) {
-      return fail(here(), "key of " + std::to_string(k.size()) + " bytes, more than the limit of " +
-                              std::to_string(lim::kMaxKeyBytes));
-    }
-    if (stack_.back()->contains(k)) {
-      return fail(child(pointer(), k), "duplicate key (each key may appear once per object)");
-    }
-    key_ = std::move(k);
-    haveKey_ = true;
-    return true;
-  }
-  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) override {
-    // "[json.exception.parse_error.101] parse error at line 1, column 9: ..." without the tag.
-    std::string message = e.what();
-    const size_t tag = message.find("] ");
-    if (message.compare(0, 1, "[") == 0 && tag != std::string::npos) message.erase(0, tag + 2);
-    return fail(here(), "invalid JSON: " + printable(message, 300));
-  }
-
- private:
-  // The pointer of the innermost open container.
-  std::string pointer() const {
-    std::string p;
-    for (size_t i = 1; i < tokens_.size(); ++i) p += "/" + escapeToken(tokens_[i]);
-    return p;
-  }
-  // The token of the value the parser reads next.
-  std::string nextToken() const {
-    const json& top = *stack_.back();
-    return top.is_array() ? std::to_string(top.size()) : key_;
-  }
-  // Where the parser is: the value it reads next, or the object whose next key it reads.
-  std::string here() const {
-    if (stack_.empty()) return "";
-    if (stack_.back()->is_object() && !haveKey_) return pointer();
-    return child(pointer(), nextToken());
-  }
-
-  bool fail(std::string pointer, std::string message) {
-    problems_.add(std::move(pointer), std::move(message));
-    failed_ = true;
-    return false;
-  }
-
-  json* insert(json&& v) {
-    if (stack_.empty()) {
-      root = std::move(v);
-      return &root;
-    }
-    json& top = *stack_.back();
-    if (top.is_array()) {
-      top.push_back(std::move(v));
-      return &top.back();
-    }
-    haveKey_ = false;
-    return &top.emplace(key_, std::move(v)).first.value();
-  }
-  bool count() {
-    if (++values_ <= lim::kMaxJsonValues) return true;
-    return fail(here(), "more than " + std::to_string(lim::kMaxJsonValues) + " JSON values");
-  }
-  bool put(json&& v) {
-    if (!count()) return false;
-    insert(std::move(v));
-    return true;
-  }
-  bool open(json&& container) {
-    if (stack_.size() >= static_cast<size_t>(lim::kMaxNestingDepth)) {
-      return fail(here(),
-                  "nested deeper than " + std::to_string(lim::kMaxNestingDepth) + " levels");
-    }
-    if (!count()) return false;
-    std::string token = stack_.empty() ? "" : nextToken();
-    stack_.push_back(insert(std::move(container)));
-    tokens_.push_back(std::move(token));
-    return true;
-  }
-  bool close() {
-    stack_.pop_back();
-    tokens_.pop_back();
-    return true;
-  }
-
-  Problems& problems_;
-  std::vector<json*> stack_;  // open containers; each is the last value of its parent
-  std::vector<std::string> tokens_;
-  std::string key_;
-  bool haveKey_ = false;  // key_ names the next value of the innermost object
-  size_t values_ = 0;
-  bool failed_ = false;
-};
+// The site loader's limits for the JSON text.
+JsonLimits siteJsonLimits() {
+  JsonLimits l;
+  l.maxBytes = lim::kMaxFileBytes;
+  l.maxDepth = lim::kMaxNestingDepth;
+  l.maxValues = lim::kMaxJsonValues;
+  l.maxStringBytes = lim::kMaxStringBytes;
+  l.maxKeyBytes = lim::kMaxKeyBytes;
+  return l;
+}
 
 std::optional<json> parseJson(const std::string& text, Problems& problems) {
-  if (text.size() > lim::kMaxFileBytes) {
-    problems.add("", "the document is " + std::to_string(text.size()) +
-                         " bytes, more than the limit of " + std::to_string(lim::kMaxFileBytes));
-    return std::nullopt;
-  }
-  DomBuilder builder(problems);
-  const bool ok = json::sax_parse(text, &builder);
-  if (!ok && !builder.failed()) problems.add("", "invalid JSON");
-  if (!ok || builder.failed()) return std::nullopt;
-  return std::move(builder.root);
+  JsonProblem problem;
+  std::optional<json> doc = parseJsonBounded(text, siteJsonLimits(), &problem);
+  if (!doc) problems.add(std::move(problem.pointer), std::move(problem.message));
+  return doc;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -981,40 +814,6 @@ std::optional<std::string> modelPathProblem(const std::string& p) {
   return std::nullopt;
 }
 
-// Whether `child` is `base` or inside it, both absolute and normal.
-bool isInside(const fs::path& base, const fs::path& child) {
-  auto b = base.begin(), c = child.begin();
-  for (; b != base.end(); ++b, ++c) {
-    if (b->empty() && std::next(b) == base.end()) break;  // trailing separator
-    if (c == child.end() || *b != *c) return false;
-  }
-  return true;
-}
-
-// Whether a (well-formed, relative) model path leaves the folder through symbolic links:
-// the file it finally names must be inside too, and so must any file it would name later,
-// so a dangling link on the way counts as leaving.
-std::optional<std::string> resolvesOutside(const fs::path& base, const std::string& p) {
-  std::error_code ec;
-  fs::path prefix = base;
-  for (const fs::path& part : fs::path(p)) {
-    prefix /= part;
-    const fs::file_status link = fs::symlink_status(prefix, ec);
-    if (ec || !fs::exists(link)) break;  // the rest does not exist (yet)
-    if (fs::is_symlink(link) && !fs::exists(fs::status(prefix, ec))) {
-      return "must stay inside the site's folder, but " + quote(p) +
-             " goes through a dangling symbolic link";
-    }
-  }
-  const fs::path target = fs::weakly_canonical(base / p, ec);
-  if (ec) return "cannot be resolved: " + ec.message();
-  if (!isInside(base, target)) {
-    return "must stay inside the site's folder, but " + quote(p) + " resolves to " +
-           quote(target.string());
-  }
-  return std::nullopt;
-}
-
 void readModels(const Node& arr, const std::string& siteDir, std::vector<ModelRef>& out) {
   std::map<std::string, std::string> seen;
   std::error_code ec;
@@ -1038,7 +837,7 @@ void readModels(const Node& arr, const std::string& siteDir, std::vector<ModelRe
         if (!siteDir.empty() && !base) {
           pn.fail("cannot resolve the site's folder " + quote(siteDir));
         } else if (base) {
-          if (auto outside = resolvesOutside(*base, *p)) pn.fail(*outside);
+          if (auto outside = pathLeavesFolder(*base, *p, "the site's folder")) pn.fail(*outside);
         }
       }
     }
@@ -1234,42 +1033,11 @@ std::string folderOf(const std::string& path) {
 }
 
 std::string readFileCapped(const std::string& path) {
-  auto fail = [&path](std::string message) -> SiteFileError {
-    return SiteFileError(path, {{"", std::move(message)}});
-  };
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
-  if (fd < 0) throw fail(std::string("cannot open: ") + std::strerror(errno));
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) throw fail(std::string("cannot stat: ") + std::strerror(errno));
-  if (!S_ISREG(st.st_mode)) throw fail("not a regular file");
-  auto tooBig = [&](uint64_t bytes) {
-    return fail("the file is " + std::to_string(bytes) + " bytes, more than the limit of " +
-                std::to_string(lim::kMaxFileBytes));
-  };
-  if (static_cast<uint64_t>(st.st_size) > lim::kMaxFileBytes) {
-    throw tooBig(static_cast<uint64_t>(st.st_size));
+  try {
+    return readFileBounded(path, lim::kMaxFileBytes);
+  } catch (const FileReadError& e) {
+    throw SiteFileError(path, {{"", e.reason()}});
   }
-  std::string text(static_cast<size_t>(st.st_size), '\0');
-  size_t got = 0;
-  for (;;) {
-    if (got == text.size()) {
-      if (text.size() > lim::kMaxFileBytes) throw tooBig(text.size());
-      text.resize(std::min(text.size() + 65536, lim::kMaxFileBytes + 1));  // it grew
-    }
-    const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw fail(std::string("cannot read: ") + std::strerror(errno));
-    }
-    if (n == 0) break;
-    got += static_cast<size_t>(n);
-  }
-  text.resize(got);
-  return text;
 }
 
 // ---------------------------------------------------------------------------------------

@@ -1,5 +1,5 @@
-// Small helpers for error messages about bad input: quoting what was found, and numbers
-// in the shortest text that reads back to the same value.
+// Small helpers for error messages about bad input: quoting what was found, text from files
+// made safe to print, and numbers in the shortest text that reads back to the same value.
 #pragma once
 
 #include <charconv>
@@ -15,6 +15,28 @@ inline std::string inQuotes(std::string_view s) {
   out.append(s.substr(0, kMax));
   if (s.size() > kMax) out += "...";
   return out + "'";
+}
+
+// Printable ASCII copy of text from a file, for messages and terminals: every other byte
+// (control characters, escape sequences, UTF-8) as \xNN, cut to maxChars with "...".
+inline std::string printable(std::string_view text, size_t maxChars = 80) {
+  static const char* kDigits = "0123456789abcdef";
+  std::string out;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (out.size() >= maxChars) {
+      out += "...";
+      break;
+    }
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      out += "\\x";
+      out += kDigits[c >> 4];
+      out += kDigits[c & 15];
+    }
+  }
+  return out;
 }
 
 inline std::string numberText(double v) {

@@ -16,6 +16,9 @@
 
 #include "core/util/atomic_file.h"
 #include "core/util/base64.h"
+#include "core/util/bounded_file.h"
+#include "core/util/bounded_json.h"
+#include "core/util/confined_path.h"
 #include "core/util/message_text.h"
 
 namespace vantage {
@@ -28,16 +31,18 @@ using Mat4 = Eigen::Matrix4d;
 // File access confined to the model's folder. Site models come from the field: a buffer
 // URI must not reach other files of the machine ("../../etc/passwd", "/home/...", "file:").
 
-bool isInsideFolder(const fs::path& folderCanonical, const fs::path& candidate) {
-  std::error_code ec;
-  const fs::path resolved = fs::weakly_canonical(candidate, ec);
-  if (ec) return false;
-  auto f = folderCanonical.begin();
-  auto c = resolved.begin();
-  for (; f != folderCanonical.end(); ++f, ++c) {
-    if (c == resolved.end() || *f != *c) return false;
-  }
-  return c != resolved.end();  // strictly below the folder
+// Models and their buffers are read whole; a model is not a video.
+constexpr size_t kMaxModelBytes = size_t{256} << 20;
+
+// The glTF JSON's limits: deeper than any real model, and well below what would exhaust the
+// stack of a recursive reader (tinygltf's own parser recurses).
+JsonLimits gltfJsonLimits() {
+  JsonLimits l;
+  l.maxBytes = kMaxModelBytes;
+  l.maxDepth = 64;
+  l.maxValues = 20000000;
+  l.maxStringBytes = kMaxModelBytes;  // data: URIs hold whole buffers
+  return l;
 }
 
 struct ConfinedFs {
@@ -58,12 +63,13 @@ bool confinedReadFile(std::vector<unsigned char>* out, std::string* err, const s
     if (err) *err += "refusing to read " + inQuotes(path) + ": not a file in the model's folder";
     return false;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (err) *err += "cannot open " + inQuotes(path);
+  try {
+    const std::string bytes = readFileBounded(path, kMaxModelBytes);
+    out->assign(bytes.begin(), bytes.end());
+  } catch (const FileReadError& e) {
+    if (err) *err += e.what();
     return false;
   }
-  out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   return true;
 }
 
@@ -156,13 +162,16 @@ nlohmann::json readJsonPart(const std::vector<unsigned char>& bytes, bool binary
   } else {
     text.assign(bytes.begin(), bytes.end());
   }
-  try {
-    auto doc = nlohmann::json::parse(text);
-    if (!doc.is_object()) throw WireframeError(file + ": the glTF JSON is not an object");
-    return doc;
-  } catch (const nlohmann::json::parse_error& e) {
-    throw WireframeError(file + ": invalid JSON: " + e.what());
+  JsonProblem problem;
+  std::optional<nlohmann::json> doc = parseJsonBounded(text, gltfJsonLimits(), &problem);
+  if (!doc) {
+    std::string what = problem.message;
+    if (what.rfind("invalid JSON: ", 0) != 0) what = "invalid JSON: " + what;
+    if (!problem.pointer.empty()) what += " (at " + problem.pointer + ")";
+    throw WireframeError(file + ": " + what);
   }
+  if (!doc->is_object()) throw WireframeError(file + ": the glTF JSON is not an object");
+  return std::move(*doc);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -460,33 +469,57 @@ void collectPrimitive(const tinygltf::Model& model, const tinygltf::Primitive& p
   out.triangleVertices.insert(out.triangleVertices.end(), vertices.begin(), vertices.end());
 }
 
-void collectNode(const tinygltf::Model& model, int index, const Mat4& parent,
-                 std::vector<char>& visiting, const std::string& file, Collected& out) {
-  const std::string where = file + ": nodes[" + std::to_string(index) + "]: ";
-  if (visiting[index]) throw WireframeError(where + "is its own ancestor (a cycle in children)");
-  visiting[index] = 1;
-  const auto& node = model.nodes[index];
-  const Mat4 toWorld = parent * localTransform(node, where);
-  if (node.mesh >= 0) {
-    if (node.mesh >= static_cast<int>(model.meshes.size())) {
-      throw WireframeError(where + "mesh " + std::to_string(node.mesh) + " out of range (" +
-                           std::to_string(model.meshes.size()) + " meshes)");
+// Walks the node trees from `roots` without recursion (a chain thousands deep must not
+// exhaust the stack), in depth-first order, each node once: glTF nodes have one parent at
+// most, so a node reached twice is a cycle or a shared child, and refused (sharing would also
+// let a small file expand into exponentially many paths).
+void collectNodes(const tinygltf::Model& model, const std::vector<int>& roots,
+                  const std::string& file, Collected& out) {
+  const int count = static_cast<int>(model.nodes.size());
+  std::vector<char> reached(model.nodes.size(), 0);
+  struct Pending {
+    int index;
+    Mat4 parent;
+  };
+  std::vector<Pending> stack;
+  for (auto r = roots.rbegin(); r != roots.rend(); ++r) {
+    if (*r < 0 || *r >= count) {
+      throw WireframeError(file + ": scenes: node " + std::to_string(*r) + " out of range");
     }
-    const auto& mesh = model.meshes[node.mesh];
-    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
-      collectPrimitive(model, mesh.primitives[p], toWorld,
-                       file + ": meshes[" + std::to_string(node.mesh) + "].primitives[" +
-                           std::to_string(p) + "]: ",
-                       out);
+    stack.push_back({*r, Mat4::Identity()});
+  }
+  while (!stack.empty()) {
+    const Pending at = stack.back();
+    stack.pop_back();
+    const std::string where = file + ": nodes[" + std::to_string(at.index) + "]: ";
+    if (reached[at.index]) {
+      throw WireframeError(where +
+                           "is reached twice (a cycle in children, or a node with two "
+                           "parents)");
+    }
+    reached[at.index] = 1;
+    const auto& node = model.nodes[at.index];
+    const Mat4 toWorld = at.parent * localTransform(node, where);
+    if (node.mesh >= 0) {
+      if (node.mesh >= static_cast<int>(model.meshes.size())) {
+        throw WireframeError(where + "mesh " + std::to_string(node.mesh) + " out of range (" +
+                             std::to_string(model.meshes.size()) + " meshes)");
+      }
+      const auto& mesh = model.meshes[node.mesh];
+      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+        collectPrimitive(model, mesh.primitives[p], toWorld,
+                         file + ": meshes[" + std::to_string(node.mesh) + "].primitives[" +
+                             std::to_string(p) + "]: ",
+                         out);
+      }
+    }
+    for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) {
+      if (*c < 0 || *c >= count) {
+        throw WireframeError(where + "child " + std::to_string(*c) + " out of range");
+      }
+      stack.push_back({*c, toWorld});
     }
   }
-  for (int child : node.children) {
-    if (child < 0 || child >= static_cast<int>(model.nodes.size())) {
-      throw WireframeError(where + "child " + std::to_string(child) + " out of range");
-    }
-    collectNode(model, child, toWorld, visiting, file, out);
-  }
-  visiting[index] = 0;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -509,11 +542,14 @@ bool clipHalfSpace(double f0, double f1, double& t0, double& t1) {
 
 Wireframe loadWireframe(const std::string& path, double featureAngleDeg) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw WireframeError(path + ": no such file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw WireframeError(path + ": cannot open");
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                         std::istreambuf_iterator<char>());
+  if (!fs::exists(path, ec)) throw WireframeError(path + ": no such file");
+  std::vector<unsigned char> bytes;
+  try {
+    const std::string text = readFileBounded(path, kMaxModelBytes);
+    bytes.assign(text.begin(), text.end());
+  } catch (const FileReadError& e) {
+    throw WireframeError(e.what());
+  }
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
@@ -561,13 +597,7 @@ Wireframe loadWireframe(const std::string& path, double featureAngleDeg) {
     }
   }
   Collected collected;
-  std::vector<char> visiting(model.nodes.size(), 0);
-  for (int root : roots) {
-    if (root < 0 || root >= static_cast<int>(model.nodes.size())) {
-      throw WireframeError(path + ": scenes: node " + std::to_string(root) + " out of range");
-    }
-    collectNode(model, root, Mat4::Identity(), visiting, path, collected);
-  }
+  collectNodes(model, roots, path, collected);
   Wireframe wireframe;
   for (const auto& mesh : model.meshes) {
     if (!mesh.name.empty()) {

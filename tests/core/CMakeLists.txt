@@ -9,6 +9,9 @@ set(VANTAGE_CORE_LAYERS util math sensor vision runtime io sim site calibration 
 vantage_add_test(core/util encoding util/encoding_test.cpp)
 vantage_add_test(core/util atomic_file util/atomic_file_test.cpp)
 vantage_add_test(core/util svg_plot util/svg_plot_test.cpp)
+vantage_add_test(core/util bounded_file util/bounded_file_test.cpp)
+vantage_add_test(core/util bounded_json util/bounded_json_test.cpp)
+vantage_add_test(core/util confined_path util/confined_path_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
 # its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
 set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
@@ -17,6 +20,8 @@ set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
 # math/
 vantage_add_test(core/math rotation math/rotation_test.cpp)
 vantage_add_test(core/math error_stats math/error_stats_test.cpp)
+vantage_add_test(core/math direction math/direction_test.cpp)
+vantage_add_test(core/math timed_interpolation math/timed_interpolation_test.cpp)
 
 # sensor/
 vantage_add_test(core/sensor camera sensor/camera_test.cpp)

@@ -2,7 +2,9 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <opencv2/imgcodecs.hpp>
@@ -410,6 +412,58 @@ class RecordingBadInput : public ::testing::Test {
 };
 
 TEST_F(RecordingBadInput, TheFixtureItselfIsGood) { EXPECT_EQ(openError(dir()), "(no error)"); }
+
+// meta.json nested 100k deep is refused by the bounded parser, not copied
+// recursively until the stack runs out.
+TEST_F(RecordingBadInput, DeeplyNestedMetaIsRefused) {
+  std::string text = test::readText(file("meta.json"));
+  const int depth = 100000;
+  text.insert(text.rfind('}'),
+              ", \"nested\": " + std::string(depth, '[') + std::string(depth, ']'));
+  test::writeText(file("meta.json"), text);
+  EXPECT_THAT(openError(dir()), HasSubstr("meta.json: not valid JSON: /nested/0"));
+  EXPECT_THAT(openError(dir()), HasSubstr("nested deeper than 64 levels"));
+}
+
+// Readers disagree on which of two equal keys counts: "complete": false then true is refused.
+TEST_F(RecordingBadInput, DuplicateKeysInMetaAreRefused) {
+  std::string text = test::readText(file("meta.json"));
+  text.insert(text.find('{') + 1, "\"complete\": false, ");
+  test::writeText(file("meta.json"), text);
+  EXPECT_EQ(openError(dir()),
+            "meta.json: not valid JSON: /complete: duplicate key (each key may appear once per "
+            "object)");
+}
+
+// A FIFO (or a folder) in place of a recording's file is refused at once instead of blocking
+// the reader forever.
+TEST_F(RecordingBadInput, FilesThatAreNotRegularAreRefusedWithoutBlocking) {
+  for (const char* name : {"meta.json", "sensor.csv", "truth.csv", "frames/000003.png"}) {
+    const fs::path saved = tmp_ / "saved";
+    fs::rename(file(name), saved);
+    ASSERT_EQ(::mkfifo(file(name).c_str(), 0600), 0) << name;
+    const auto start = std::chrono::steady_clock::now();
+    std::string error;
+    if (std::string(name) == "frames/000003.png") {
+      const Recording rec = Recording::open(dir().string());
+      try {
+        rec.readFrame(3);
+        error = "(no error)";
+      } catch (const RecordingError& e) {
+        error = e.what();
+      }
+    } else {
+      error = openError(dir());
+    }
+    EXPECT_EQ(error, std::string(name) + ": not a regular file");
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2)) << name;
+    fs::remove(file(name));
+    fs::rename(saved, file(name));
+  }
+  fs::remove(file("sensor.csv"));
+  fs::create_directory(file("sensor.csv"));
+  EXPECT_EQ(openError(dir()), "sensor.csv: not a regular file");
+}
 
 TEST_F(RecordingBadInput, TruncatedCsvRow) {
   std::vector<std::string> lines = test::readLines(file("sensor.csv"));

@@ -267,6 +267,74 @@ TEST(Wireframe, NodeTransformsAreApplied) {
       << w.segments[0].aW.transpose() << " / " << w.segments[0].bW.transpose();
 }
 
+void expectError(const std::string& path, const std::vector<std::string>& words) {
+  try {
+    loadWireframe(path);
+    ADD_FAILURE() << path << " loaded";
+  } catch (const WireframeError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(path));
+    for (const auto& w : words) EXPECT_THAT(e.what(), HasSubstr(w));
+  }
+}
+
+// A node chain thousands deep is walked without recursion: the mesh at its end gets every
+// translation on the way.
+TEST(Wireframe, ADeepNodeChainLoadsWithAllItsTransforms) {
+  ScratchDir dir("chain");
+  GltfBuilder b;
+  b.mode = 1;  // LINES
+  b.positions = {0, 0, 0, 1, 0, 0};
+  const int depth = 5000;
+  b.nodes = json::array();
+  for (int i = 0; i < depth; ++i) {
+    json n = {{"translation", {0, 0.5, 0}}};
+    if (i + 1 < depth) n["children"] = {i + 1};
+    if (i + 1 == depth) n["mesh"] = 0;
+    b.nodes.push_back(n);
+  }
+  b.save(dir.file("chain.gltf"));
+  const Wireframe w = loadWireframe(dir.file("chain.gltf"));
+  ASSERT_EQ(w.segments.size(), 1u);
+  EXPECT_TRUE(sameSegment(w.segments[0], Vec3(0, 2500, 0), Vec3(1, 2500, 0), 1e-6))
+      << w.segments[0].aW.transpose();
+}
+
+// glTF nodes have one parent: a shared child, a cycle or a graph whose paths double at each
+// level (2^40 of them from a 40-node file) is refused at once, naming the node.
+TEST(Wireframe, SharedChildrenAndCyclesAreRefused) {
+  ScratchDir dir("graphs");
+  GltfBuilder b;
+  b.mode = 1;
+  b.positions = {0, 0, 0, 1, 0, 0};
+  b.nodes = json::array({json{{"children", {2}}}, json{{"children", {2}}}, json{{"mesh", 0}}});
+  b.save(dir.file("shared.gltf"));
+  expectError(dir.file("shared.gltf"), {"nodes[2]", "reached twice"});
+
+  b.nodes = json::array();
+  for (int i = 0; i < 40; ++i) {
+    b.nodes.push_back(i + 1 < 40 ? json{{"children", {i + 1, i + 1}}} : json{{"mesh", 0}});
+  }
+  b.save(dir.file("doubling.gltf"));
+  expectError(dir.file("doubling.gltf"), {"reached twice"});
+
+  json cycle = b.document();
+  cycle["nodes"] = json::array({json{{"children", {1}}}, json{{"children", {0}}, {"mesh", 0}}});
+  cycle["scenes"] = json::array({json{{"nodes", {0}}}});
+  writeText(dir.file("cycle.gltf"), cycle.dump());
+  expectError(dir.file("cycle.gltf"), {"nodes[0]", "reached twice"});
+}
+
+// JSON nested 100k deep (in extras, where tinygltf would recurse) is refused before any glTF
+// parsing, with where it went too deep.
+TEST(Wireframe, DeeplyNestedJsonIsRefusedBeforeParsing) {
+  ScratchDir dir("deep");
+  std::string text = flatShadedCube().document().dump();
+  const int depth = 100000;
+  text.insert(text.size() - 1, ",\"extras\":" + std::string(depth, '[') + std::string(depth, ']'));
+  writeText(dir.file("deep.gltf"), text);
+  expectError(dir.file("deep.gltf"), {"nested deeper than 64 levels", "/extras/0/0"});
+}
+
 TEST(Wireframe, LineStripAndLoop) {
   ScratchDir dir("strip");
   GltfBuilder b;
@@ -289,16 +357,6 @@ TEST(Wireframe, ExternalBufferInsideTheFolderLoads) {
   writeText(dir.file("bin/cube.bin"), std::string(data.begin(), data.end()));
   writeText(dir.file("cube.gltf"), b.document("bin/cube.bin").dump());
   EXPECT_EQ(loadWireframe(dir.file("cube.gltf")).segments.size(), 12u);
-}
-
-void expectError(const std::string& path, const std::vector<std::string>& words) {
-  try {
-    loadWireframe(path);
-    ADD_FAILURE() << path << " loaded";
-  } catch (const WireframeError& e) {
-    EXPECT_THAT(e.what(), HasSubstr(path));
-    for (const auto& w : words) EXPECT_THAT(e.what(), HasSubstr(w));
-  }
 }
 
 TEST(Wireframe, MalformedInputsAreRejectedWithTheirPlace) {
