@@ -44,6 +44,9 @@ void applyParams(const std::vector<std::string>& params, const char* flag, Optio
 // The simulator's options as flags (docs/simulator.md). --panorama is added by the caller.
 class SimulatorFlags {
  public:
+  static constexpr int kMinSidePx = 16;
+  static constexpr int kMaxSidePx = 8192;
+
   // withCamera: --width/--height/--hfov-deg/--vfov-deg too (vantage-track takes the
   // camera from the site instead).
   void add(CLI::App& app, bool withCamera) {
@@ -52,17 +55,26 @@ class SimulatorFlags {
     minutes_->excludes(seconds_);
     app.add_option("--fps", fps, "Camera frame rate")->capture_default_str();
     if (withCamera) {
-      width_ = app.add_option("--width", width, "Image width (px)")->capture_default_str();
-      height_ = app.add_option("--height", height, "Image height (px)")->capture_default_str();
-      hfov_ =
-          app.add_option("--hfov-deg", hfovDeg, "Horizontal field of view")->capture_default_str();
+      // Sizes a camera has (a 100000 px wide frame would not fit in memory).
+      width_ = app.add_option("--width", width, "Image width (px)")
+                   ->check(CLI::Range(kMinSidePx, kMaxSidePx))
+                   ->capture_default_str();
+      height_ = app.add_option("--height", height, "Image height (px)")
+                    ->check(CLI::Range(kMinSidePx, kMaxSidePx))
+                    ->capture_default_str();
+      const CLI::Range fov(CameraIntrinsics::kMinFovDeg, CameraIntrinsics::kMaxFovDeg);
+      hfov_ = app.add_option("--hfov-deg", hfovDeg, "Horizontal field of view")
+                  ->check(fov)
+                  ->capture_default_str();
       vfov_ =
-          app.add_option("--vfov-deg", vfovDeg, "Vertical field of view (default: square pixels)");
+          app.add_option("--vfov-deg", vfovDeg, "Vertical field of view (default: square pixels)")
+              ->check(fov);
     }
     app.add_option("--sensor", sensorName, "Sensor profile")
         ->check(CLI::IsMember(sensorProfileNames()))
         ->capture_default_str();
     app.add_option("--seed", seed, "Random seed (motion, mounting, errors, noise)")
+        ->check(CLI::NonNegativeNumber)  // "-1" would wrap to 2^64 - 1
         ->capture_default_str();
     drift_ = app.add_option("--drift-deg-per-hour", drift, "Azimuth drift (bias), signed");
     biasWalk_ = app.add_option("--bias-walk", biasWalk, "Bias random walk, deg/h per sqrt(h)");
@@ -77,6 +89,7 @@ class SimulatorFlags {
     app.add_option("--head-param", headParams,
                    "Any head motion parameter, KEY=VALUE (docs/simulator.md), repeatable");
     app.add_option("--initial-azimuth-deg", initialAzimuth, "Azimuth of the calibration pose")
+        ->check(CLI::Range(-360.0, 360.0))
         ->capture_default_str();
     app.add_option("--hold-s", holdSec, "Calibration hold at the start")->capture_default_str();
     app.add_option("--alignment-error-deg", alignmentError, "Operator's alignment error bound")

@@ -17,6 +17,8 @@
 
 #include "core/sensor/panorama.h"
 #include "core/util/atomic_file.h"
+#include "core/util/bounded_file.h"
+#include "core/util/bounded_json.h"
 #include "core/vision/wireframe.h"
 #include "core/vision/wireframe_alignment.h"
 
@@ -57,14 +59,19 @@ std::vector<Vec2> readPoints(const json& j, const std::string& where) {
 }
 
 Trace loadTrace(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw CliError(path + ": cannot open");
-  Trace t;
+  std::string text;
   try {
-    t.document = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw CliError(path + ": invalid JSON: " + e.what());
+    text = readFileBounded(path, size_t{64} << 20);
+  } catch (const FileReadError& e) {
+    throw CliError(e.what());
   }
+  Trace t;
+  JsonProblem problem;
+  std::optional<json> doc = parseJsonBounded(text, JsonLimits{}, &problem);
+  if (!doc)
+    throw CliError(path + ": " + problem.pointer + (problem.pointer.empty() ? "" : ": ") +
+                   problem.message);
+  t.document = std::move(*doc);
   const json& d = t.document;
   try {
     t.name = d.value("name", "model");
@@ -441,8 +448,10 @@ int main(int argc, char** argv) {
   auto* cmdExport = app.add_subcommand("export", "a crop of the panorama as PNG, for tracing");
   cmdExport->add_option("panorama", pano, "panorama")->required();
   cmdExport->add_option("--out", out, "PNG to write")->required();
-  cmdExport->add_option("--u0", u0, "left column");
-  cmdExport->add_option("--v0", v0, "top row");
+  // Panorama pixels: a far-off corner (1e300) would overflow the grid loop's integers.
+  const CLI::Range pixelRange(-1e6, 1e6);
+  cmdExport->add_option("--u0", u0, "left column")->check(pixelRange);
+  cmdExport->add_option("--v0", v0, "top row")->check(pixelRange);
   cmdExport->add_option("--width", width, "columns")->check(CLI::Range(1, 8192));
   cmdExport->add_option("--height", height, "rows")->check(CLI::Range(1, 8192));
   cmdExport->add_option("--zoom", zoom, "enlargement")->check(CLI::Range(1, 32));

@@ -17,6 +17,7 @@
 #include "core/site/site_file.h"
 #include "core/util/atomic_file.h"
 #include "core/util/bounded_file.h"
+#include "core/util/bounded_json.h"
 #include "core/util/clock.h"
 #include "core/util/sha256.h"
 
@@ -86,16 +87,20 @@ std::optional<std::string> readCapped(const std::string& path, std::string& why)
 // The work in a recovery file's text, or why it is not usable.
 std::optional<RecoveredWork> readRecovery(const std::string& text, const std::string& expected,
                                           std::string& why) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    std::string message = e.what();
-    const size_t tag = message.find("] ");
-    if (tag != std::string::npos) message.erase(0, tag + 2);
-    why = "invalid JSON: " + message;
+  // The site's limits, one level deeper and a little larger for the wrapper around it.
+  JsonLimits limits;
+  limits.maxBytes = kMaxRecoveryBytes;
+  limits.maxDepth = site_limits::kMaxNestingDepth + 1;
+  limits.maxValues = site_limits::kMaxJsonValues + 100;
+  limits.maxStringBytes = site_limits::kMaxStringBytes;
+  JsonProblem problem;
+  std::optional<json> parsed = parseJsonBounded(text, limits, &problem);
+  if (!parsed) {
+    why = problem.message;
+    if (!problem.pointer.empty()) why += " (at " + problem.pointer + ")";
     return std::nullopt;
   }
+  const json doc = std::move(*parsed);
   if (!doc.is_object()) {
     why = "expected an object";
     return std::nullopt;

@@ -43,6 +43,41 @@ std::string CameraIntrinsics::check() const {
            !std::isfinite(distortion.p1) || !std::isfinite(distortion.p2) ||
            !std::isfinite(distortion.k3))
     err << "distortion coefficients must be finite";
+  if (!err.str().empty()) return err.str();
+
+  // Plausible for the image size: a field of view a camera can have, the principal point in
+  // the image, and a distortion that neither folds the image (where undistortion's Newton
+  // steps would not converge) nor scales its edge beyond what lenses do.
+  const double hfovDeg = radToDeg(2.0 * std::atan(0.5 * width / fx));
+  const double vfovDeg = radToDeg(2.0 * std::atan(0.5 * height / fy));
+  if (!(hfovDeg >= kMinFovDeg && hfovDeg <= kMaxFovDeg)) {
+    err << "fx " << fx << " gives a horizontal field of view of " << hfovDeg << " deg for " << width
+        << " px (expected " << kMinFovDeg << " to " << kMaxFovDeg << " deg)";
+  } else if (!(vfovDeg >= kMinFovDeg && vfovDeg <= kMaxFovDeg)) {
+    err << "fy " << fy << " gives a vertical field of view of " << vfovDeg << " deg for " << height
+        << " px (expected " << kMinFovDeg << " to " << kMaxFovDeg << " deg)";
+  } else if (!(cx >= -0.5 && cx <= width - 0.5 && cy >= -0.5 && cy <= height - 0.5)) {
+    err << "principal point (" << cx << ", " << cy << ") lies outside the " << width << "x"
+        << height << " image";
+  } else {
+    constexpr int kSteps = 8;
+    for (int i = 0; i <= kSteps && err.str().empty(); ++i) {
+      for (int j = 0; j <= kSteps && err.str().empty(); ++j) {
+        const double u = -0.5 + width * i / double(kSteps);
+        const double v = -0.5 + height * j / double(kSteps);
+        const Vec2 p((u - cx) / fx, (v - cy) / fy);
+        Eigen::Matrix2d J;
+        const Vec2 d = distort(distortion, p, &J);
+        const double scale = p.norm() > 1e-9 ? d.norm() / p.norm() : 1.0;
+        if (!(J.determinant() > 0.0) || !(scale >= 0.2 && scale <= 5.0)) {
+          err << "distortion coefficients (" << distortion.k1 << ", " << distortion.k2 << ", "
+              << distortion.p1 << ", " << distortion.p2 << ", " << distortion.k3
+              << ") are not a lens's: they " << (J.determinant() > 0.0 ? "scale" : "fold")
+              << " the image near pixel (" << u << ", " << v << ")";
+        }
+      }
+    }
+  }
   return err.str();
 }
 

@@ -25,7 +25,13 @@ struct CameraIntrinsics {
   double cx = 0, cy = 0;  // principal point in px
   Distortion distortion;
 
-  // Empty when valid, else what is wrong ("fx must be positive and finite, got -3").
+  // Plausible fields of view of a camera, each axis, in degrees (check() refuses others).
+  static constexpr double kMinFovDeg = 1.0;
+  static constexpr double kMaxFovDeg = 179.0;
+
+  // Empty when valid, else what is wrong ("fx must be positive and finite, got -3"): also
+  // refuses a field of view outside [kMinFovDeg, kMaxFovDeg], a principal point outside the
+  // image and distortion that folds the image or scales it more than 5x.
   std::string check() const;
 
   // Intrinsics for a field of view; vfovDeg <= 0 means square pixels.

@@ -171,6 +171,15 @@ nlohmann::json readJsonPart(const std::vector<unsigned char>& bytes, bool binary
     throw WireframeError(file + ": " + what);
   }
   if (!doc->is_object()) throw WireframeError(file + ": the glTF JSON is not an object");
+  const auto asset = doc->find("asset");
+  const nlohmann::json* version =
+      asset != doc->end() && asset->is_object() && asset->contains("version") ? &(*asset)["version"]
+                                                                              : nullptr;
+  if (!version || !version->is_string() || version->get<std::string>().rfind("2.", 0) != 0) {
+    throw WireframeError(file + ": asset.version " +
+                         (version ? inQuotes(version->dump()) : std::string("missing")) +
+                         ": only glTF 2.x is read");
+  }
   return std::move(*doc);
 }
 

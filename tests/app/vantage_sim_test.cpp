@@ -105,7 +105,12 @@ TEST_F(VantageSim, InvalidOptionsAreOneLineNamingTheOption) {
            {"--sensor-param rateHz=0", "rateHz"},
            {"--sensor-param noSuchThing=1", "noSuchThing"},
            {"--head-param maxPitchDeg=95", "maxPitchDeg"},
-           {"--width 0", "camera"},
+           {"--width 0", "--width"},
+           {"--width 100000", "--width"},  // refused before allocating a frame
+           {"--hfov-deg 180", "--hfov-deg"},
+           {"--hfov-deg 1e308", "--hfov-deg"},
+           {"--seed -1", "--seed"},  // would wrap to 2^64 - 1
+           {"--initial-azimuth-deg 1e308", "--initial-azimuth-deg"},
            {"--bogus", "bogus"},
        }) {
     const Result r = runSim(base + args);

@@ -121,5 +121,20 @@ TEST(VantageTrace, RefineSnapsARoughTraceAndBuildMakesTheModel) {
   fs::remove_all(dir);
 }
 
+// A crop corner far outside any panorama is refused at once (it used to loop forever).
+TEST(VantageTrace, ExportRefusesACropCornerOutOfRange) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("vantage_trace_range_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string pano = (dir / "pano.png").string();
+  cv::imwrite(pano, cv::Mat(64, 128, CV_8UC1, cv::Scalar(128)));
+  const CliRun r =
+      run("export " + pano + " --out " + (dir / "crop.png").string() + " --u0 1e300 --v0 -1e300");
+  EXPECT_NE(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("--u0"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "crop.png"));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace vantage

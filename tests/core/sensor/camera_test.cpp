@@ -1,5 +1,6 @@
 #include "core/sensor/camera.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <opencv2/calib3d.hpp>
@@ -8,6 +9,8 @@
 
 namespace vantage {
 namespace {
+
+using ::testing::HasSubstr;
 
 CameraIntrinsics distortedCamera() {
   CameraIntrinsics k = CameraIntrinsics::paperCamera();
@@ -60,6 +63,36 @@ TEST(Camera, RejectsInvalidIntrinsics) {
   k = CameraIntrinsics::paperCamera();
   k.distortion.k2 = NAN;
   EXPECT_NE(k.check().find("distortion"), std::string::npos);
+}
+
+// Finite is not enough: intrinsics from someone else's file must describe a camera.
+TEST(Camera, RejectsImplausibleIntrinsics) {
+  auto problem = [](auto edit) {
+    CameraIntrinsics k = CameraIntrinsics::paperCamera();
+    edit(k);
+    return k.check();
+  };
+  EXPECT_EQ(problem([](CameraIntrinsics&) {}), "");
+  EXPECT_THAT(problem([](CameraIntrinsics& k) { k.fx = 1e308; }),
+              HasSubstr("fx 1e+308 gives a horizontal field of view of "));
+  EXPECT_THAT(problem([](CameraIntrinsics& k) { k.fx = 1e308; }),
+              HasSubstr("deg for 640 px (expected 1 to 179 deg)"));
+  EXPECT_THAT(problem([](CameraIntrinsics& k) { k.fy = 1.96e-14; }),
+              HasSubstr("vertical field of view of 180 deg"));
+  EXPECT_THAT(CameraIntrinsics::fromFov(640, 480, 180.0).check(),
+              HasSubstr("horizontal field of view of 180 deg"));
+  EXPECT_EQ(CameraIntrinsics::fromFov(640, 480, 179.0).check(), "");
+  EXPECT_THAT(problem([](CameraIntrinsics& k) { k.cx = 1e308; }),
+              HasSubstr("principal point (1e+308, 239.5) lies outside the 640x480 image"));
+  EXPECT_THAT(problem([](CameraIntrinsics& k) { k.distortion.k1 = 1e10; }),
+              HasSubstr("are not a lens's: they scale the image"));
+  EXPECT_THAT(problem([](CameraIntrinsics& k) { k.distortion.k1 = -1.5; }),
+              HasSubstr("are not a lens's: they fold the image"));
+  // A real lens's distortion passes (a wide 640x480 camera with barrel distortion).
+  EXPECT_EQ(problem([](CameraIntrinsics& k) {
+              k.distortion = Distortion{-0.28, 0.07, 0.0002, -0.0001, 0.0};
+            }),
+            "");
 }
 
 void expectPixelRoundTrip(const CameraIntrinsics& k, unsigned seed) {

@@ -433,6 +433,11 @@ TEST(Wireframe, MalformedInputsAreRejectedWithTheirPlace) {
   writeText(dir.file("link.gltf"), cube.document("link.bin").dump());
   expectError(dir.file("link.gltf"), {"buffers[0]", "outside the model's folder"});
 
+  json oldVersion = cube.document();
+  oldVersion["asset"]["version"] = "1.0";
+  writeText(dir.file("version.gltf"), oldVersion.dump());
+  expectError(dir.file("version.gltf"), {"asset.version", "1.0", "only glTF 2.x"});
+
   writeText(dir.file("json.gltf"), "{\"asset\": ");
   expectError(dir.file("json.gltf"), {"invalid JSON"});
   expectError(dir.file("missing.gltf"), {"no such file"});
