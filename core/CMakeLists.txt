@@ -73,10 +73,14 @@ add_library(vantage_core STATIC
   calibration/calibration_correspondences.h
   calibration/landmark_registration.cpp
   calibration/landmark_registration.h
+  replay/check_points.cpp
+  replay/check_points.h
   replay/live_verification.cpp
   replay/live_verification.h
   replay/replay.cpp
   replay/replay.h
+  replay/replay_frame.cpp
+  replay/replay_frame.h
   authoring/authoring_landmarks.cpp
   authoring/authoring_session.cpp
   authoring/authoring_session.h

@@ -1,5 +1,9 @@
 #include "core/replay/live_verification.h"
 
+#include <algorithm>
+
+#include "core/replay/replay_frame.h"
+
 namespace vantage {
 
 namespace {
@@ -13,7 +17,7 @@ std::vector<Landmark> enabledLandmarks(const Site& site) {
 
 }  // namespace
 
-LiveVerification::LiveVerification(const Site& site) : camera_(site.camera) {
+LiveVerification::LiveVerification(const Site& site) : checkPoints_(site) {
   std::vector<Landmark> lms = enabledLandmarks(site);
   landmarks_ = static_cast<int>(lms.size());
   compensator_ = std::make_unique<DriftCompensator>(site.camera, site.calibration, std::move(lms),
@@ -29,27 +33,32 @@ void LiveVerification::addSensor(const std::vector<SensorSample>& samples) {
 void LiveVerification::addFrame(int64_t tNs, const cv::Mat& image,
                                 const std::optional<Mat3>& truthR_VW) {
   if (image.empty()) return;
-  if (truthR_VW) {
-    truth_.emplace_back(tNs, *truthR_VW);
-    while (truth_.size() > 64) truth_.pop_front();
-  }
+  frames_.push_back({tNs, compensator_->sensorOrientation(tNs), truthR_VW});
+  while (frames_.size() > 64) frames_.pop_front();
   compensator_->addFrame(tNs, image);
 }
 
 void LiveVerification::poll() {
   std::optional<FrameResult> r = compensator_->takeResult();
   if (!r) return;
+  std::optional<Mat3> sensorR_VW, trueR_VW;
+  const auto f = std::find_if(frames_.begin(), frames_.end(),
+                              [&](const HandedIn& h) { return h.tNs == r->tNs; });
+  if (f != frames_.end()) {
+    sensorR_VW = f->sensorR_VW;
+    trueR_VW = f->trueR_VW;
+  } else {
+    sensorR_VW = compensator_->sensorOrientation(r->tNs);
+  }
+  const ReplayFrame record = recordFrame(checkPoints_, r->tNs, r, r->after, sensorR_VW, trueR_VW);
   VerificationSample s;
-  s.tNs = r->tNs;
-  s.correction = r->after;
-  s.used = r->used;
-  for (const auto& [tNs, R_true] : truth_) {
-    if (tNs != r->tNs) continue;
-    const std::optional<Mat3> R_sensor = compensator_->sensorOrientation(tNs);
-    if (!R_sensor) break;
-    s.uncorrected = registrationError(camera_, *R_sensor, R_true);
-    s.corrected = registrationError(camera_, r->after.apply(*R_sensor), R_true);
-    break;
+  s.tNs = record.tNs;
+  s.correction = record.correction;
+  s.used = record.used;
+  s.checkPoints = record.checkPoints;
+  if (record.hasTruth && record.checkPoints > 0) {
+    s.uncorrected = record.uncorrected;
+    s.corrected = record.corrected;
   }
   history_.push_back(s);
   while (history_.size() > kHistory) history_.pop_front();

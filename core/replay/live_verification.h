@@ -1,7 +1,9 @@
 // Live verification in the authoring tool: the site's landmarks tracked by a DriftCompensator
 // (live mode, its own thread) on the frames the tool shows, with what the views draw (each
 // landmark's predicted and matched position, the correction over time) and, when the source
-// knows the truth, the registration error with and without the correction.
+// knows the truth, the registration error with and without the correction. Each sample is
+// the frame's record as Replay (vantage-track) makes it (core/replay/replay_frame.h), so the
+// two report the same errors at the same check points for the same frames.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +12,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/replay/check_points.h"
 #include "core/runtime/drift_compensator.h"
 #include "core/runtime/registration_error.h"
 #include "core/site/site.h"
@@ -20,7 +23,10 @@ struct VerificationSample {
   int64_t tNs = 0;
   DriftCorrection correction;  // after the frame
   int used = 0;
-  std::optional<RegistrationError> uncorrected, corrected;  // with truth only
+  // With truth, the frame's check points (core/replay/check_points.h) and the errors at them;
+  // the errors are empty without truth or when every grid point was excluded.
+  int checkPoints = 0;
+  std::optional<RegistrationError> uncorrected, corrected;
 };
 
 class LiveVerification {
@@ -30,7 +36,9 @@ class LiveVerification {
   ~LiveVerification();
 
   // The newest frame and the sensor samples since the previous call; never waits on the
-  // matcher (a frame that arrives while it is busy replaces the waiting one).
+  // matcher (a frame that arrives while it is busy replaces the waiting one). Add a frame's
+  // sensor samples before the frame: its record measures the sensor orientation at tNs as
+  // of addFrame, the one the matcher uses, however late poll() collects the result.
   void addSensor(const std::vector<SensorSample>& samples);
   void addFrame(int64_t tNs, const cv::Mat& image, const std::optional<Mat3>& truthR_VW);
   // Collects the matcher's newest result; call once per UI frame.
@@ -51,10 +59,14 @@ class LiveVerification {
   static constexpr size_t kHistory = 600;  // samples kept for the plots (20 s at 30 fps)
 
  private:
-  PinholeCamera camera_;
+  CheckPoints checkPoints_;
   std::unique_ptr<DriftCompensator> compensator_;
   int landmarks_ = 0;
-  std::deque<std::pair<int64_t, Mat3>> truth_;  // truth of recent frames, for the results
+  struct HandedIn {
+    int64_t tNs;
+    std::optional<Mat3> sensorR_VW, trueR_VW;
+  };
+  std::deque<HandedIn> frames_;  // the recent frames handed in, for their records
   std::optional<FrameResult> last_;
   std::deque<VerificationSample> history_;
 };

@@ -89,10 +89,7 @@ void Replay::run(Source& source, const std::string& sourceName) {
       !m.empty())
     throw ReplayError(m);
   const auto start = std::chrono::steady_clock::now();
-  const PinholeCamera camera(site_.camera);
-  const std::vector<Vec2> grid =
-      checkPointGrid(site_.camera, options_.checkCols, options_.checkRows);
-  const double halfTemplatePx = 0.5 * site_.matcher.templateSizePx;
+  const CheckPoints checkPoints(site_, options_.checkCols, options_.checkRows);
 
   DriftCompensator compensator(site_.camera, site_.calibration, landmarks_, compensatorOptions_,
                                /*dropFramesWhenBusy=*/false);
@@ -102,7 +99,7 @@ void Replay::run(Source& source, const std::string& sourceName) {
 
   struct InFlight {
     int64_t frameIndex, tNs;
-    std::optional<TruthSample> truth;
+    std::optional<Mat3> trueR_VW;
   };
   std::optional<InFlight> inFlight;
   bool anySensor = false;
@@ -110,51 +107,11 @@ void Replay::run(Source& source, const std::string& sourceName) {
   // Completes the record of the frame the matcher has (or had) in hand.
   auto finish = [&](const InFlight& f) {
     compensator.flush();
-    ReplayFrame r;
+    // The sensor samples in are those up to the frame's, as the matcher had them.
+    ReplayFrame r =
+        recordFrame(checkPoints, f.tNs, compensator.takeResult(), compensator.correction(),
+                    compensator.sensorOrientation(f.tNs), f.trueR_VW);
     r.frameIndex = f.frameIndex;
-    r.tNs = f.tNs;
-    const std::optional<FrameResult> result = compensator.takeResult();
-    const std::optional<Mat3> sensor = compensator.sensorOrientation(f.tNs);
-    r.hasSensor = sensor.has_value();
-    if (result && result->tNs == f.tNs) {
-      r.correction = result->after;
-      r.visible = result->visible;
-      r.reliable = result->reliable;
-      r.used = result->used;
-      r.updated = result->updated;
-      r.costUs = result->costUs;
-    } else {
-      r.correction = compensator.correction();
-    }
-    if (sensor) {
-      r.sensorR_VW = *sensor;
-      r.correctedR_VW = r.correction.apply(*sensor);
-    }
-    if (f.truth && sensor) {
-      r.hasTruth = true;
-      r.trueR_VW = toMatrix(f.truth->R_VW);
-      // Check points near a landmark in view are where matching pulls the view into
-      // register; the paper measures between landmarks.
-      std::vector<Vec2> points;
-      points.reserve(grid.size());
-      std::vector<Vec2> landmarkPx;
-      for (const Landmark& lm : landmarks_) {
-        const Projection p = camera.project(r.trueR_VW * lm.directionC0);
-        if (p.inImage()) landmarkPx.push_back(p.pixel);
-      }
-      for (const Vec2& g : grid) {
-        bool nearLandmark = false;
-        for (const Vec2& l : landmarkPx)
-          nearLandmark |= std::abs(g.x() - l.x()) <= halfTemplatePx &&
-                          std::abs(g.y() - l.y()) <= halfTemplatePx;
-        if (!nearLandmark) points.push_back(g);
-      }
-      r.checkPoints = static_cast<int>(points.size());
-      r.uncorrected = registrationErrorAt(camera, r.sensorR_VW, r.trueR_VW, points);
-      r.corrected = registrationErrorAt(camera, r.correctedR_VW, r.trueR_VW, points);
-      r.uncorrectedAzimuthErrorDeg =
-          angleDiffDeg(toEuler(r.sensorR_VW).azimuthDeg, toEuler(r.trueR_VW).azimuthDeg);
-    }
     records_.push_back(r);
     if (options_.onFrame) options_.onFrame(static_cast<int64_t>(records_.size()));
   };
@@ -166,7 +123,9 @@ void Replay::run(Source& source, const std::string& sourceName) {
     for (const SensorSample& s : step.sensor) compensator.addSensorSample(s);
     anySensor |= !step.sensor.empty();
     compensator.addFrame(step.frameTNs, step.image);
-    inFlight = InFlight{step.frameIndex, step.frameTNs, step.truth};
+    inFlight =
+        InFlight{step.frameIndex, step.frameTNs,
+                 step.truth ? std::optional<Mat3>(toMatrix(step.truth->R_VW)) : std::nullopt};
   }
   if (inFlight) finish(*inFlight);
   if (!anySensor) throw ReplayError(sourceName + " has no sensor samples: nothing to track");

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "core/math/error_stats.h"
+#include "core/replay/check_points.h"
+#include "core/replay/replay_frame.h"
 #include "core/runtime/registration_error.h"
 #include "core/sensor/source.h"
 #include "core/site/site.h"
@@ -38,30 +40,13 @@ std::string cameraMismatch(const CameraIntrinsics& site, const std::string& site
 struct ReplayOptions {
   // Overrides the site's compensator options (mode, score...) when set.
   std::optional<CompensatorOptions> compensator;
-  // Check points: a cols x rows grid across the view, less those within the template
-  // half-size (N / 2 px, both axes) of a landmark in view in the true image.
-  int checkCols = 8;
-  int checkRows = 6;
+  // Check points (core/replay/check_points.h): a cols x rows grid across the view, less
+  // those within the template half-size (N / 2 px, both axes) of a landmark in view in the
+  // true image.
+  int checkCols = kCheckCols;
+  int checkRows = kCheckRows;
   // Called after each frame's record is complete, with the number of frames done.
   std::function<void(int64_t framesDone)> onFrame;
-};
-
-struct ReplayFrame {
-  int64_t frameIndex = 0;
-  int64_t tNs = 0;
-  bool hasSensor = false;  // false before the source's first sensor sample
-  Mat3 sensorR_VW = Mat3::Identity();
-  Mat3 correctedR_VW = Mat3::Identity();
-  DriftCorrection correction;  // after this frame
-  int visible = 0, reliable = 0, used = 0;
-  bool updated = false;
-  double costUs = 0.0;  // the correction step (DriftCorrector::processFrame); 0 without sensor
-  // With truth (and sensor):
-  bool hasTruth = false;
-  Mat3 trueR_VW = Mat3::Identity();
-  int checkPoints = 0;  // used for the errors below (0: every grid point was excluded)
-  RegistrationError uncorrected, corrected;
-  double uncorrectedAzimuthErrorDeg = 0.0;  // sensor-only minus true azimuth, wrapped
 };
 
 struct ReplayErrorSummary {

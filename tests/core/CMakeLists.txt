@@ -63,6 +63,9 @@ vantage_add_test(core/calibration landmark_registration calibration/landmark_reg
 
 # replay/
 vantage_add_test(core/replay replay replay/replay_test.cpp)
+vantage_add_test(core/replay check_points replay/check_points_test.cpp)
+vantage_add_test(core/replay replay_frame replay/replay_frame_test.cpp)
+vantage_add_test(core/replay live_verification replay/live_verification_test.cpp)
 
 # authoring/
 vantage_add_test(core/authoring project_file authoring/project_file_test.cpp)

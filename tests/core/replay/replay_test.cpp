@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/sim/simulator.h"
-#include "tests/core/scene_fixture.h"
+#include "tests/core/replay/simulated_site_fixture.h"
 
 namespace vantage {
 namespace {
@@ -22,21 +22,7 @@ SimulatorOptions options(double driftDegPerHour) {
   return o;
 }
 
-// Calibrated with the simulator's true mounting; landmarks captured at the true pose.
-Site siteFor(const Simulator& sim) {
-  Site site;
-  site.name = "test spot";
-  site.camera = sim.camera();
-  const EulerZXY sv = toEuler(sim.R_VS().transpose());
-  site.calibration.phiSVDeg = sv.rollDeg;
-  site.calibration.psiSVDeg = sv.pitchDeg;
-  site.calibration.thetaSVDeg = sv.azimuthDeg;
-  site.calibration.thetaTWDeg = sim.thetaTWDeg();
-  site.calibrationInfo.calibrated = true;
-  const PanoramaCamera view(sim.options().panorama, sim.camera());
-  site.landmarks = test::pickLandmarks(view, sim.trueR_VW(0), 6);
-  return site;
-}
+using test::siteFor;
 
 TEST(Replay, CorrectsAFastDriftAndRecordsEveryFrame) {
   Simulator drifting(options(1800.0));  // 0.5 deg/s: 2.5 deg after 5 s
