@@ -44,7 +44,7 @@ int run(int argc, char** argv) {
   cli::SimulatorFlags sim;
   bool simulate = false, bench = false, quiet = false;
   double warnAfterSec = 10.0;
-  int checkCols = 8, checkRows = 6;
+  int checkCols = kCheckCols, checkRows = kCheckRows;
 
   app.add_option("--site", sitePath, "Site file (calibrated, with landmarks)")->required();
   auto* recordingOpt = app.add_option("--recording", recordingDir, "Recording folder");
