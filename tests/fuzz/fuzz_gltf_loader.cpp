@@ -17,7 +17,8 @@ namespace {
 
 const std::string& folder() {
   static const std::string dir = [] {
-    std::string tmpl = std::filesystem::temp_directory_path().string() + "/vantage-fuzz-gltf-XXXXXX";
+    std::string tmpl =
+        std::filesystem::temp_directory_path().string() + "/vantage-fuzz-gltf-XXXXXX";
     if (::mkdtemp(tmpl.data()) == nullptr) std::abort();
     return tmpl;
   }();
