@@ -7,7 +7,43 @@
 
 namespace vantage {
 
+// Several commands as one undo step: redone in order, undone in reverse.
+class SiteDocument::GroupCommand : public SiteCommand {
+ public:
+  explicit GroupCommand(std::string description) : description_(std::move(description)) {}
+  std::string describe() const override { return description_; }
+  void redo(Site& site) override {
+    for (auto& c : commands_) c->redo(site);
+  }
+  void undo(Site& site) override {
+    for (auto it = commands_.rbegin(); it != commands_.rend(); ++it) (*it)->undo(site);
+  }
+  // Within the group a run of nudges still merges into one command.
+  void add(std::unique_ptr<SiteCommand> command) {
+    if (!commands_.empty() && commands_.back()->absorb(*command)) return;
+    commands_.push_back(std::move(command));
+  }
+  bool empty() const { return commands_.empty(); }
+  std::unique_ptr<SiteCommand> takeSingle() {
+    assert(commands_.size() == 1);
+    return std::move(commands_.front());
+  }
+  size_t size() const { return commands_.size(); }
+
+ private:
+  std::string description_;
+  std::vector<std::unique_ptr<SiteCommand>> commands_;
+};
+
 SiteDocument::SiteDocument(Site site) : site_(std::move(site)) {}
+
+SiteDocument::~SiteDocument() = default;
+SiteDocument::SiteDocument(SiteDocument&&) noexcept = default;
+SiteDocument& SiteDocument::operator=(SiteDocument&&) noexcept = default;
+
+bool SiteDocument::dirty() const {
+  return position_ != savedPosition_ || savedLost_ || (group_ && !group_->empty());
+}
 
 void SiteDocument::execute(std::unique_ptr<SiteCommand> command) {
   assert(command);
@@ -17,6 +53,10 @@ void SiteDocument::execute(std::unique_ptr<SiteCommand> command) {
     if (savedPosition_ > position_) savedLost_ = true;
     stack_.resize(position_);
   }
+  if (group_) {
+    group_->add(std::move(command));
+    return;
+  }
   // Merge into the previous command only when that does not rewrite the saved state.
   if (position_ > 0 && position_ != savedPosition_ && stack_[position_ - 1]->absorb(*command))
     return;
@@ -24,13 +64,32 @@ void SiteDocument::execute(std::unique_ptr<SiteCommand> command) {
   ++position_;
 }
 
+void SiteDocument::beginGroup(std::string description) {
+  if (groupDepth_++ == 0) group_ = std::make_unique<GroupCommand>(std::move(description));
+}
+
+void SiteDocument::endGroup() {
+  assert(groupDepth_ > 0);
+  if (--groupDepth_ > 0) return;
+  std::unique_ptr<GroupCommand> group = std::move(group_);
+  if (group->empty()) return;
+  // A group is never merged into the step before it: it is the one step of its action.
+  if (group->size() == 1)
+    stack_.push_back(group->takeSingle());
+  else
+    stack_.push_back(std::move(group));
+  ++position_;
+}
+
 void SiteDocument::undo() {
+  assert(!inGroup());
   if (!canUndo()) return;
   stack_[--position_]->undo(site_);
   ++revision_;
 }
 
 void SiteDocument::redo() {
+  assert(!inGroup());
   if (!canRedo()) return;
   stack_[position_++]->redo(site_);
   ++revision_;

@@ -26,11 +26,37 @@ class SiteCommand {
 class SiteDocument {
  public:
   explicit SiteDocument(Site site = {});
+  ~SiteDocument();
+  SiteDocument(SiteDocument&&) noexcept;
+  SiteDocument& operator=(SiteDocument&&) noexcept;
 
   const Site& site() const { return site_; }
 
-  // Applies the command and records it; clears what could be redone.
+  // Applies the command and records it; clears what could be redone. Inside a group the
+  // command becomes part of the group's one undo step.
   void execute(std::unique_ptr<SiteCommand> command);
+
+  // Grouped undo (ImHex's grouped operations): the commands executed between beginGroup()
+  // and the matching endGroup() are one undo step named `description`. Groups nest (the
+  // outermost one counts); an empty group records nothing, a group of one command records
+  // that command. No undo or redo while a group is open.
+  void beginGroup(std::string description);
+  void endGroup();
+  bool inGroup() const { return groupDepth_ > 0; }
+
+  // beginGroup() for the lifetime of the object: `SiteDocument::Group g(doc, "Accept all");`
+  class [[nodiscard]] Group {
+   public:
+    Group(SiteDocument& document, std::string description) : document_(document) {
+      document_.beginGroup(std::move(description));
+    }
+    ~Group() { document_.endGroup(); }
+    Group(const Group&) = delete;
+    Group& operator=(const Group&) = delete;
+
+   private:
+    SiteDocument& document_;
+  };
   bool canUndo() const { return position_ > 0; }
   bool canRedo() const { return position_ < stack_.size(); }
   void undo();
@@ -39,7 +65,7 @@ class SiteDocument {
   std::string redoDescription() const;
 
   // Dirty = differs from the last saved (or loaded) state, also after undo past a save.
-  bool dirty() const { return position_ != savedPosition_ || savedLost_; }
+  bool dirty() const;
   void markSaved();
   // Increases with every change (execute, undo, redo): views refresh when it moves.
   uint64_t revision() const { return revision_; }
@@ -51,6 +77,9 @@ class SiteDocument {
   size_t savedPosition_ = 0;
   bool savedLost_ = false;  // the saved state was on a redo branch that got discarded
   uint64_t revision_ = 0;
+  class GroupCommand;
+  std::unique_ptr<GroupCommand> group_;  // the open group's commands, applied already
+  int groupDepth_ = 0;
 };
 
 // The edits of the authoring workflow.

@@ -91,6 +91,59 @@ TEST(SiteDocument, DirtyFollowsTheSavedState) {
   EXPECT_GT(doc.revision(), rev);
 }
 
+TEST(SiteDocument, AGroupOfCommandsIsOneUndoStep) {
+  SiteDocument doc;
+  doc.execute(commands::addLandmark(landmark(0, "spire")));
+  doc.markSaved();
+  {
+    SiteDocument::Group group(doc, "Accept 3 suggested landmarks");
+    doc.execute(commands::addLandmark(landmark(1, "crane")));
+    EXPECT_TRUE(doc.dirty());  // the group's edits count before it closes
+    doc.execute(commands::addLandmark(landmark(2, "mast")));
+    doc.execute(commands::renameLandmark(0, "church spire"));
+  }
+  ASSERT_EQ(doc.site().landmarks.size(), 3u);
+  EXPECT_TRUE(doc.dirty());
+  EXPECT_EQ(doc.undoDescription(), "Accept 3 suggested landmarks");
+
+  const uint64_t rev = doc.revision();
+  doc.undo();  // one undo restores all three
+  EXPECT_GT(doc.revision(), rev);
+  ASSERT_EQ(doc.site().landmarks.size(), 1u);
+  EXPECT_EQ(doc.site().landmarks[0].label, "spire");
+  EXPECT_FALSE(doc.dirty());  // back at the saved state
+  EXPECT_EQ(doc.undoDescription(), "Add landmark 0 'spire'");
+  EXPECT_EQ(doc.redoDescription(), "Accept 3 suggested landmarks");
+
+  doc.redo();  // one redo reapplies all three
+  ASSERT_EQ(doc.site().landmarks.size(), 3u);
+  EXPECT_EQ(doc.site().landmarks[0].label, "church spire");
+  EXPECT_EQ(doc.site().landmarks[2].label, "mast");
+  EXPECT_TRUE(doc.dirty());
+  EXPECT_FALSE(doc.canRedo());
+  doc.markSaved();
+  EXPECT_FALSE(doc.dirty());
+  doc.undo();
+  EXPECT_TRUE(doc.dirty());
+  doc.redo();
+  EXPECT_FALSE(doc.dirty());
+
+  // Nested groups are one step; an empty group records nothing.
+  doc.beginGroup("outer");
+  doc.beginGroup("inner");
+  doc.execute(commands::setLandmarkEnabled(1, false));
+  doc.endGroup();
+  doc.execute(commands::setLandmarkEnabled(2, false));
+  doc.endGroup();
+  EXPECT_EQ(doc.undoDescription(), "outer");
+  { SiteDocument::Group empty(doc, "nothing"); }
+  EXPECT_EQ(doc.undoDescription(), "outer");
+  doc.undo();
+  EXPECT_TRUE(doc.site().landmarks[1].enabled);
+  EXPECT_TRUE(doc.site().landmarks[2].enabled);
+  EXPECT_FALSE(doc.dirty());
+}
+
 TEST(SiteDocument, InvalidEditChangesNothing) {
   SiteDocument doc;
   doc.execute(commands::addLandmark(landmark(0, "a")));
