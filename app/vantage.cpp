@@ -31,6 +31,7 @@
 namespace {
 
 using vantage::AuthoringSession;
+using vantage::Status;
 
 double nowSec() {
   using namespace std::chrono;
@@ -113,11 +114,11 @@ int main(int argc, char** argv) {
   glfwSetWindowUserPointer(window, &state);
   // Own callbacks first, so that ImGui's backend chains to them (platform notes).
   glfwSetDropCallback(window, [](GLFWwindow* w, int count, const char** paths) {
-    if (count > 0) stateOf(w)->session->requestOpen(paths[0]);
+    if (count > 0) stateOf(w)->session->unsavedWork().requestOpen(paths[0]);
   });
   glfwSetWindowCloseCallback(window, [](GLFWwindow* w) {
     glfwSetWindowShouldClose(w, GLFW_FALSE);  // asked first when there is unsaved work
-    stateOf(w)->session->requestQuit();
+    stateOf(w)->session->unsavedWork().requestQuit();
   });
   glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) {
     if (action == GLFW_RELEASE || key < 0) return;
@@ -133,12 +134,10 @@ int main(int argc, char** argv) {
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
 
-  try {
-    session.open(file.empty() ? demoProject() : file);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "vantage: %s\n", e.what());
+  if (const Status opened = session.open(file.empty() ? demoProject() : file); !opened) {
+    std::fprintf(stderr, "vantage: %s\n", opened.why().c_str());
     if (scripted) return 1;
-    session.report(e.what());
+    session.messages().report(opened.why());
   }
 
   vantage::ui::VantageUi ui;
@@ -153,14 +152,15 @@ int main(int argc, char** argv) {
   bool readyWritten = false;
   int shotsTaken = 0;
 
-  while (!session.quitApproved()) {
+  while (!session.unsavedWork().quitApproved()) {
     const auto frameStart = std::chrono::steady_clock::now();
     glfwPollEvents();
     const auto uiStart = std::chrono::steady_clock::now();
     session.update(nowSec());
-    if (session.hasFrame() && session.frameSerial() != uploaded) {
-      texture.upload(session.frameImage());
-      uploaded = session.frameSerial();
+    const bool hasFrame = session.isOpen() && session.source().hasFrame();
+    if (hasFrame && session.source().frameSerial() != uploaded) {
+      texture.upload(session.source().frameImage());
+      uploaded = session.source().frameSerial();
     }
     if (session.title() != title) {
       title = session.title();
@@ -192,13 +192,14 @@ int main(int argc, char** argv) {
       if (saveScreenshot(w, h, path)) std::printf("vantage: saved %s\n", path.c_str());
       std::fflush(stdout);
     }
-    if (session.hasFrame()) {
+    if (hasFrame) {
       ++framesShown;
       if (!readyWritten && !readyFile.empty()) {
         // The frame, then where image pixel (-0.5, -0.5) is on screen and the screen px per
         // image px: a script clicks at image pixels with these.
-        std::ofstream(readyFile) << session.frameIndex() << " " << ui.view().imageMinPx.x << " "
-                                 << ui.view().imageMinPx.y << " " << ui.view().imageScale << "\n";
+        std::ofstream(readyFile) << session.source().frameIndex() << " " << ui.view().imageMinPx.x
+                                 << " " << ui.view().imageMinPx.y << " " << ui.view().imageScale
+                                 << "\n";
         readyWritten = true;
       }
     }
@@ -212,16 +213,16 @@ int main(int argc, char** argv) {
       break;
     }
     glfwSwapBuffers(window);
-    if (benchFrames > 0 && session.hasFrame()) {
+    if (benchFrames > 0 && hasFrame) {
       frameMs.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frameStart)
               .count());
       uiMs.push_back(uiFrameMs);
       if (static_cast<int>(frameMs.size()) >= benchFrames) break;
     }
-    if (scripted && !session.hasFrame() && nowSec() - startSec > 60.0) {
+    if (scripted && !hasFrame && nowSec() - startSec > 60.0) {
       std::fprintf(stderr, "vantage: the source gave no frame in 60 s: %s\n",
-                   session.sourceError().c_str());
+                   session.isOpen() ? session.source().error().c_str() : "nothing open");
       exitCode = 1;
       break;
     }

@@ -77,9 +77,18 @@ add_library(vantage_core STATIC
   replay/live_verification.h
   replay/replay.cpp
   replay/replay.h
-  authoring/authoring_landmarks.cpp
+  authoring/action_result.h
+  authoring/assistant_observations.cpp
+  authoring/assistant_observations.h
   authoring/authoring_session.cpp
   authoring/authoring_session.h
+  authoring/calibration_workflow.cpp
+  authoring/calibration_workflow.h
+  authoring/document_files.cpp
+  authoring/document_files.h
+  authoring/landmark_editor.cpp
+  authoring/landmark_editor.h
+  authoring/operator_messages.h
   authoring/project_file.cpp
   authoring/project_file.h
   authoring/project_source.cpp
@@ -88,6 +97,14 @@ add_library(vantage_core STATIC
   authoring/recent_files.h
   authoring/recovery_file.cpp
   authoring/recovery_file.h
+  authoring/site_wireframes.cpp
+  authoring/site_wireframes.h
+  authoring/source_feed.cpp
+  authoring/source_feed.h
+  authoring/unsaved_work_guard.cpp
+  authoring/unsaved_work_guard.h
+  authoring/verification_run.cpp
+  authoring/verification_run.h
 )
 target_include_directories(vantage_core PUBLIC ${PROJECT_SOURCE_DIR})
 set_property(SOURCE site/site_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS VANTAGE_VERSION="${PROJECT_VERSION}")

@@ -18,6 +18,8 @@ target_link_libraries(imgui_backends PUBLIC PkgConfig::IMGUI glfw OpenGL::GL ${C
 
 # The views: ImGui only (they run headless in tests/ui), over vantage_core.
 add_library(vantage_ui STATIC
+  actions.cpp
+  actions.h
   assistant_panel.cpp
   calibration_panel.cpp
   help_window.cpp

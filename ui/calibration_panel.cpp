@@ -25,28 +25,30 @@ void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) 
     return;
   }
   const Site& site = session.site();
-  const bool aligning = session.stage() == WorkflowStage::kAligning;
+  CalibrationWorkflow& calibration = session.calibration();
+  const bool aligning = calibration.stage() == WorkflowStage::kAligning;
   ImGui::TextColored(aligning ? ImVec4(1, 0.8f, 0.2f, 1) : ImVec4(0.4f, 1, 0.4f, 1), "%s",
                      aligning ? "1. Align: turn until the wireframe matches, press Space"
                               : "2. Tune theta_SV: Left/Right (Shift: fine)");
 
-  double thetaVW0 = session.thetaVW0Deg();
+  double thetaVW0 = calibration.thetaVW0Deg();
   ImGui::BeginDisabled(!aligning);
   ImGui::SetNextItemWidth(140);
   if (ImGui::InputDouble("theta_VW^0 (deg)", &thetaVW0, 1.0, 10.0, "%.2f"))
-    session.setThetaVW0Deg(thetaVW0);
+    calibration.setThetaVW0Deg(thetaVW0);
   ImGui::TextDisabled("click a cue on the image to centre it");
-  if (ImGui::Button("Capture R_ST^0  [Space]")) session.capture();
+  if (ImGui::Button("Capture R_ST^0  [Space]")) calibration.capture();
   ImGui::EndDisabled();
   if (!aligning) {
     ImGui::SameLine();
-    if (ImGui::Button("Realign [R]")) session.realign();
+    if (ImGui::Button("Realign [R]")) calibration.realign();
   }
-  if (const auto& c = session.lastCapture()) {
-    if (c->ok)
-      ImGui::Text("captured %d samples, spread %.4f deg", c->average.count, c->average.spreadDeg);
+  if (const auto& c = calibration.lastCapture()) {
+    if (*c)
+      ImGui::Text("captured %d samples, spread %.4f deg", (*c)->average.count,
+                  (*c)->average.spreadDeg);
     else
-      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "capture failed: %s", c->why.c_str());
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "capture failed: %s", c->why().c_str());
   }
 
   ImGui::Separator();
@@ -64,30 +66,29 @@ void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) 
     // Drag (0.01 deg per px) or Ctrl+click to type; each change is a merged theta_SV step.
     if (ImGui::DragScalar("##thetaSV", ImGuiDataType_Double, &thetaSV, 0.01f, nullptr, nullptr,
                           "theta_SV %.3f deg"))
-      session.setThetaSV(thetaSV);
-    if (ImGui::Button("-0.1")) session.nudgeThetaSV(-0.1);
+      calibration.setThetaSV(thetaSV);
+    if (ImGui::Button("-0.1")) calibration.nudgeThetaSV(-0.1);
     ImGui::SameLine();
-    if (ImGui::Button("-0.01")) session.nudgeThetaSV(-0.01);
+    if (ImGui::Button("-0.01")) calibration.nudgeThetaSV(-0.01);
     ImGui::SameLine();
-    if (ImGui::Button("+0.01")) session.nudgeThetaSV(0.01);
+    if (ImGui::Button("+0.01")) calibration.nudgeThetaSV(0.01);
     ImGui::SameLine();
-    if (ImGui::Button("+0.1")) session.nudgeThetaSV(0.1);
+    if (ImGui::Button("+0.1")) calibration.nudgeThetaSV(0.1);
     ImGui::TextWrapped("method: %s", site.calibrationInfo.method.c_str());
   }
 
-  if (const auto truth = session.simulatorTruth()) {
+  if (const auto truth = session.source().simulatorTruth()) {
     ImGui::Separator();
     const EulerZXY m = toEuler(truth->R_VS.transpose());
     ImGui::TextDisabled("simulator truth: phi_SV %.3f  psi_SV %.3f", m.rollDeg, m.pitchDeg);
     ImGui::TextDisabled("                 theta_SV %.3f  theta_TW %.3f", m.azimuthDeg,
                         truth->thetaTWDeg);
-    if (const auto R = session.calibratedR_VW(); R && session.frameTruthR_VW())
-      ImGui::TextDisabled("overlay error vs truth %.3f deg",
-                          rotationAngleDeg(*R, *session.frameTruthR_VW()));
+    if (const auto error = calibration.errorVsTruthDeg())
+      ImGui::TextDisabled("overlay error vs truth %.3f deg", *error);
   }
   ImGui::Separator();
-  if (const auto R_ST = session.sensorAtFrame()) eulerRow("sensor R_ST", *R_ST);
-  eulerRow("overlay R_VW", session.overlayR_VW());
+  if (const auto R_ST = session.source().sensorAtFrame()) eulerRow("sensor R_ST", *R_ST);
+  eulerRow("overlay R_VW", calibration.overlayR_VW());
   ImGui::End();
 }
 

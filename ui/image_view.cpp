@@ -81,8 +81,8 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
   }
   // Right drag turns the simulated head (manual mode): the scene follows the mouse.
   if (ImGui::IsItemActive() && ImGui::IsMouseDragging(ImGuiMouseButton_Right)) {
-    const double degPerPx = cam.hfovDeg() / (static_cast<double>(cam.width) * fit * view.zoom);
-    session.turnHead(-io.MouseDelta.x * degPerPx, io.MouseDelta.y * degPerPx);
+    const double imagePxPerScreenPx = 1.0 / static_cast<double>(fit * view.zoom);
+    session.source().dragHead(Vec2(io.MouseDelta.x, io.MouseDelta.y) * imagePxPerScreenPx);
   }
 
   const float scale = fit * view.zoom;
@@ -92,30 +92,33 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
                         origin.y + (avail.y - imageSize.y) * 0.5f + view.panPx.y);
   const ImVec2 imageMax(imageMin.x + imageSize.x, imageMin.y + imageSize.y);
   dl->PushClipRect(origin, ImVec2(origin.x + avail.x, origin.y + avail.y), true);
-  if (texture != nullptr && session.hasFrame())
+  const SourceFeed& source = session.source();
+  const CalibrationWorkflow& calibration = session.calibration();
+  const std::string sourceError = source.error();
+  if (texture != nullptr && source.hasFrame())
     dl->AddImage(texture, imageMin, imageMax);
   else
     dl->AddText(ImVec2(origin.x + 12, origin.y + 12), IM_COL32(200, 200, 200, 255),
-                session.sourceError().empty() ? "waiting for the source..."
-                                              : session.sourceError().c_str());
+                sourceError.empty() ? "waiting for the source..." : sourceError.c_str());
   dl->AddRect(imageMin, imageMax, IM_COL32(90, 90, 90, 255));
 
   view.imageMinPx = imageMin;
   view.imageScale = scale;
-  const bool verifying = view.showVerification && session.verification();
+  const VerificationRun& verification = session.verification();
+  const bool verifying = view.showVerification && verification.running();
   if (view.overlay.visible) {
     // The model beyond the image edges is not seen by the camera: clip to the image.
     dl->PushClipRect(imageMin, imageMax, true);
     if (!verifying) {
-      drawPolylines(dl, session.overlayPolylines(), imageMin, scale, overlayColour(view.overlay),
-                    view.overlay.thicknessPx);
+      drawPolylines(dl, calibration.overlayPolylines(), imageMin, scale,
+                    overlayColour(view.overlay), view.overlay.thicknessPx);
     } else {
       // Paper Figure 6: the sensor alone (orange) against the drift-corrected orientation.
-      if (const auto R = session.calibratedR_VW(); R && view.drawUncorrected)
-        drawPolylines(dl, session.overlayPolylinesAt(*R), imageMin, scale,
+      if (const auto R = calibration.calibratedR_VW(); R && view.drawUncorrected)
+        drawPolylines(dl, session.wireframes().polylinesAt(*R), imageMin, scale,
                       IM_COL32(255, 150, 0, 200), view.overlay.thicknessPx);
-      if (const auto R = session.correctedR_VW(); R && view.drawCorrected)
-        drawPolylines(dl, session.overlayPolylinesAt(*R), imageMin, scale,
+      if (const auto R = verification.correctedR_VW(); R && view.drawCorrected)
+        drawPolylines(dl, session.wireframes().polylinesAt(*R), imageMin, scale,
                       overlayColour(view.overlay), view.overlay.thicknessPx);
     }
     dl->PopClipRect();
@@ -126,35 +129,30 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
     drawLandmarks(session, dl, imageMin, scale);
 
   // The image centre while aligning: the cue clicked is brought here.
-  if (session.stage() == WorkflowStage::kAligning) {
+  if (calibration.stage() == WorkflowStage::kAligning) {
     const ImVec2 c = toScreen(Vec2(cam.cx, cam.cy), imageMin, scale);
     dl->AddLine(ImVec2(c.x - 10, c.y), ImVec2(c.x + 10, c.y), IM_COL32(255, 255, 0, 200));
     dl->AddLine(ImVec2(c.x, c.y - 10), ImVec2(c.x, c.y + 10), IM_COL32(255, 255, 0, 200));
   }
   // The assistant's observations in this session, and the vertex picked.
-  for (const CalibrationObservation& o : session.observations()) {
+  const AssistantObservations& assistant = session.assistant();
+  for (const CalibrationObservation& o : assistant.observations()) {
     const ImVec2 p = toScreen(o.pixel, imageMin, scale);
     dl->AddCircle(p, 4.0f, o.directionW ? IM_COL32(0, 255, 255, 220) : IM_COL32(255, 200, 0, 220));
   }
-  if (session.pickedVertex()) {
-    const PinholeCamera pin(cam);
-    const WireframeVertex& v = session.vertices()[static_cast<size_t>(*session.pickedVertex())];
-    const Projection p =
-        pin.project(session.overlayR_VW() * (v.pointW - session.site().viewpointW));
-    if (p.status != ProjectionStatus::kBehindCamera)
-      dl->AddCircle(toScreen(p.pixel, imageMin, scale), 7.0f, IM_COL32(0, 255, 255, 255), 0, 2.0f);
-  }
+  if (const std::optional<Vec2> picked = assistant.pickedVertexPixel())
+    dl->AddCircle(toScreen(*picked, imageMin, scale), 7.0f, IM_COL32(0, 255, 255, 255), 0, 2.0f);
   dl->PopClipRect();
 
   if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left) && !io.KeyAlt) {
     const Vec2 px = toPixel(io.MousePos, imageMin, scale);
-    if (session.stage() == WorkflowStage::kAligning) {
-      session.centreCueAt(px);
-    } else if (session.landmarkMode()) {
-      landmarkClick(session, px, scale);
-    } else if (io.KeyShift || session.pickedVertex() || !session.pickVertex(px)) {
-      if (io.KeyShift) session.clearPickedVertex();  // a landmark, not a vertex
-      session.addObservation(px);
+    if (calibration.stage() == WorkflowStage::kAligning) {
+      session.calibration().centreCueAt(px);
+    } else if (session.landmarks().mode()) {
+      const Status clicked = session.landmarks().click(px, 8.0 / scale);  // 8 screen px
+      note_ = clicked ? "" : clicked.why();
+    } else {
+      session.assistant().click(px, /*landmarkPoint=*/io.KeyShift);
     }
   }
   if (!note_.empty()) {
@@ -170,47 +168,27 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
   ImGui::End();
 }
 
-void ImageView::landmarkClick(AuthoringSession& session, const Vec2& px, float scale) {
-  const double nearPx = 8.0 / scale;  // 8 screen px
-  for (size_t i = 0; i < session.suggestions().size(); ++i) {
-    if ((session.suggestions()[i].pixel - px).norm() < nearPx) {
-      session.acceptSuggestion(i);
-      note_.clear();
-      return;
-    }
-  }
-  for (const Landmark& lm : session.site().landmarks) {
-    const std::optional<Vec2> p = session.landmarkPixel(lm.id);
-    if (p && (*p - px).norm() < nearPx) {
-      session.selectLandmark(lm.id);
-      note_.clear();
-      return;
-    }
-  }
-  std::string why;
-  note_ = session.addLandmarkAt(px, true, &why) ? "" : "no landmark there: " + why;
-}
-
-void ImageView::drawLandmarks(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
+void ImageView::drawLandmarks(const AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
                               float scale) const {
+  const LandmarkEditor& landmarks = session.landmarks();
   const float half = 0.5f * static_cast<float>(session.site().matcher.templateSizePx) * scale;
   for (const Landmark& lm : session.site().landmarks) {
-    const std::optional<Vec2> p = session.landmarkPixel(lm.id);
+    const std::optional<Vec2> p = landmarks.pixelOf(lm.id);
     if (!p) continue;
     const ImVec2 c = toScreen(*p, imageMin, scale);
-    const bool selected = session.selectedLandmark() == lm.id;
+    const bool selected = landmarks.selected() == lm.id;
     const ImU32 colour = !lm.enabled ? IM_COL32(150, 150, 150, 200)
                          : selected  ? IM_COL32(255, 230, 0, 255)
                                      : IM_COL32(0, 255, 120, 230);
     dl->AddLine(ImVec2(c.x - 5, c.y), ImVec2(c.x + 5, c.y), colour);
     dl->AddLine(ImVec2(c.x, c.y - 5), ImVec2(c.x, c.y + 5), colour);
-    if (session.landmarkMode() || selected)
+    if (landmarks.mode() || selected)
       dl->AddRect(ImVec2(c.x - half, c.y - half), ImVec2(c.x + half, c.y + half), colour, 0.0f, 0,
                   selected ? 2.0f : 1.0f);
     dl->AddText(ImVec2(c.x + 6, c.y + 4), colour, lm.label.c_str());
   }
   int n = 0;
-  for (const LandmarkCandidate& cand : session.suggestions()) {
+  for (const LandmarkCandidate& cand : landmarks.suggestions()) {
     const ImVec2 c = toScreen(cand.pixel, imageMin, scale);
     dl->AddCircle(c, 9.0f, IM_COL32(0, 220, 255, 255), 0, 1.5f);
     char label[16];
@@ -219,11 +197,12 @@ void ImageView::drawLandmarks(AuthoringSession& session, ImDrawList* dl, ImVec2 
   }
 }
 
-void ImageView::drawMatches(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
+void ImageView::drawMatches(const AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
                             float scale) const {
-  const LiveVerification* v = session.verification();
-  if (!v || !v->lastResult()) return;
-  for (const LandmarkObservation& o : v->lastResult()->landmarks) {
+  if (!session.verification().running()) return;
+  const std::optional<FrameResult>& result = session.verification().live().lastResult();
+  if (!result) return;
+  for (const LandmarkObservation& o : result->landmarks) {
     if (!o.visible) continue;
     // The search window: the roll-removed target's corners through its image axes.
     const double w = 0.5 * o.targetSize.width, h = 0.5 * o.targetSize.height;
@@ -239,13 +218,13 @@ void ImageView::drawMatches(AuthoringSession& session, ImDrawList* dl, ImVec2 im
     dl->AddLine(ImVec2(p.x - 5, p.y - 5), ImVec2(p.x + 5, p.y + 5), IM_COL32(255, 150, 0, 255));
     dl->AddLine(ImVec2(p.x - 5, p.y + 5), ImVec2(p.x + 5, p.y - 5), IM_COL32(255, 150, 0, 255));
     if (o.reliable) dl->AddCircle(toScreen(o.observedPx, imageMin, scale), 4.0f, colour, 0, 2.0f);
-    if (const Landmark* lm = session.landmark(o.id))
+    if (const Landmark* lm = session.landmarks().find(o.id))
       dl->AddText(ImVec2(quad[1].x + 2, quad[1].y), colour, lm->label.c_str());
   }
 }
 
-void ImageView::drawLoupe(AuthoringSession& session, ImTextureID texture, const ViewState& view,
-                          ImVec2 imageMin, float scale, ImVec2 mouse) const {
+void ImageView::drawLoupe(const AuthoringSession& session, ImTextureID texture,
+                          const ViewState& view, ImVec2 imageMin, float scale, ImVec2 mouse) const {
   const CameraIntrinsics& cam = session.site().camera;
   constexpr float kSide = 180.0f;
   const float mag = scale * view.loupeMagnification;  // screen px per image px in the loupe
@@ -259,13 +238,13 @@ void ImageView::drawLoupe(AuthoringSession& session, ImTextureID texture, const 
   ImDrawList* dl = ImGui::GetForegroundDrawList();
   dl->PushClipRect(boxMin, boxMax, false);
   dl->AddRectFilled(boxMin, boxMax, IM_COL32(0, 0, 0, 255));
-  if (texture != nullptr && session.hasFrame())
+  if (texture != nullptr && session.source().hasFrame())
     dl->AddImage(texture, loupeImageMin,
                  ImVec2(loupeImageMin.x + static_cast<float>(cam.width) * mag,
                         loupeImageMin.y + static_cast<float>(cam.height) * mag));
   if (view.overlay.visible)
-    drawPolylines(dl, session.overlayPolylines(), loupeImageMin, mag, overlayColour(view.overlay),
-                  view.overlay.thicknessPx);
+    drawPolylines(dl, session.calibration().overlayPolylines(), loupeImageMin, mag,
+                  overlayColour(view.overlay), view.overlay.thicknessPx);
   const ImVec2 c(boxMin.x + kSide * 0.5f, boxMin.y + kSide * 0.5f);
   dl->AddLine(ImVec2(c.x - 8, c.y), ImVec2(c.x + 8, c.y), IM_COL32(255, 255, 0, 255));
   dl->AddLine(ImVec2(c.x, c.y - 8), ImVec2(c.x, c.y + 8), IM_COL32(255, 255, 0, 255));

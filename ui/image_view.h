@@ -19,11 +19,12 @@ class ImageView {
             ImVec2 size);
 
  private:
-  void landmarkClick(AuthoringSession& session, const Vec2& px, float scale);
-  void drawLandmarks(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin, float scale) const;
-  void drawMatches(AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin, float scale) const;
+  void drawLandmarks(const AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
+                     float scale) const;
+  void drawMatches(const AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
+                   float scale) const;
   std::string note_;  // why the last landmark click added nothing
-  void drawLoupe(AuthoringSession& session, ImTextureID texture, const ViewState& view,
+  void drawLoupe(const AuthoringSession& session, ImTextureID texture, const ViewState& view,
                  ImVec2 imageMin, float scale, ImVec2 mouse) const;
 };
 

@@ -1,6 +1,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ui/actions.h"
 #include "ui/panels.h"
 
 namespace vantage::ui {
@@ -13,8 +14,8 @@ const ImVec4 kWarn(1.0f, 0.6f, 0.2f, 1.0f);
 
 void LandmarkPanel::drawCoverage(const AuthoringSession& session) {
   constexpr int kSectors = 24;
-  const std::vector<CoverageSector> sectors = session.landmarkCoverage(kSectors);
-  const auto [centreDeg, halfDeg] = session.viewAzimuthSpanDeg();
+  const std::vector<CoverageSector> sectors = session.landmarks().coverage(kSectors);
+  const auto [centreDeg, halfDeg] = session.landmarks().viewAzimuthSpanDeg();
   int covered = 0;
   for (const CoverageSector& s : sectors) covered += s.landmarks > 0;
   ImGui::Text("Coverage: %d of %d sectors of %d deg", covered, kSectors, 360 / kSectors);
@@ -60,12 +61,13 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
     ImGui::End();
     return;
   }
-  bool mode = session.landmarkMode();
-  if (ImGui::Checkbox("Landmarks mode [A]", &mode)) session.setLandmarkMode(mode);
+  LandmarkEditor& editor = session.landmarks();
+  bool mode = editor.mode();
+  if (ImGui::Checkbox("Landmarks mode [A]", &mode)) editor.toggleMode();
   ImGui::SameLine();
   if (ImGui::Button(view.showVerification ? "Hide verification [V]" : "Verify [V]"))
-    view.showVerification = !view.showVerification;
-  if (session.stage() == WorkflowStage::kAligning)
+    toggleVerification(session, view);
+  if (session.calibration().stage() == WorkflowStage::kAligning)
     ImGui::TextColored(kWarn, "Calibrate first (Space): captures need the calibrated pose.");
   else if (mode)
     ImGui::TextWrapped("Click a textured point; arrows nudge the selected one (Shift: 0.1 px).");
@@ -78,31 +80,28 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
   suggestCount_ = std::clamp(suggestCount_, 1, 30);
   ImGui::SameLine();
   if (ImGui::Button("Suggest on this frame")) {
-    const int n = session.suggestLandmarks(suggestCount_);
-    message_ = n > 0 ? "" : "no suggestion (calibrated? textured view?)";
+    const Result<int> n = editor.suggest(suggestCount_);
+    message_ = n ? "" : n.why();
   }
-  const auto& suggestions = session.suggestions();
-  if (!suggestions.empty()) {
+  if (!editor.suggestions().empty()) {
     ImGui::SameLine();
-    if (ImGui::Button("Accept all")) {
-      while (!session.suggestions().empty()) session.acceptSuggestion(0);
-    }
+    if (ImGui::Button("Accept all")) editor.acceptAllSuggestions();  // one undo step
     ImGui::SameLine();
-    if (ImGui::Button("Reject all")) session.clearSuggestions();
-    for (size_t i = 0; i < session.suggestions().size(); ++i) {
-      const LandmarkCandidate& c = session.suggestions()[i];
+    if (ImGui::Button("Reject all")) editor.clearSuggestions();
+    for (size_t i = 0; i < editor.suggestions().size(); ++i) {
+      const LandmarkCandidate& c = editor.suggestions()[i];
       ImGui::PushID(static_cast<int>(i) + 100000);
       ImGui::Text("S%zu  px %.0f,%.0f  az %.1f  uniq %.2f", i + 1, c.pixel.x(), c.pixel.y(),
                   directionAzimuthDeg(c.landmark.directionC0), c.landmark.quality.uniqueness);
       ImGui::SameLine();
       if (ImGui::SmallButton("accept")) {
-        session.acceptSuggestion(i);
+        editor.acceptSuggestion(i);
         ImGui::PopID();
         break;
       }
       ImGui::SameLine();
       if (ImGui::SmallButton("reject")) {
-        session.rejectSuggestion(i);
+        editor.rejectSuggestion(i);
         ImGui::PopID();
         break;
       }
@@ -118,7 +117,7 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
   std::optional<int> remove;
   for (const Landmark& lm : landmarks) {
     ImGui::PushID(lm.id);
-    const bool selected = session.selectedLandmark() == lm.id;
+    const bool selected = editor.selected() == lm.id;
     const ImVec2 rowStart = ImGui::GetCursorScreenPos();
     ImTextureID tex = thumbnails ? thumbnails->thumbnail(lm.id, lm.tmpl) : nullptr;
     constexpr float kThumb = 44.0f;
@@ -130,7 +129,7 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
     ImGui::BeginGroup();
     if (ImGui::Selectable(lm.label.empty() ? "(no label)" : lm.label.c_str(), selected, 0,
                           ImVec2(120, 0)))
-      session.selectLandmark(lm.id);
+      editor.select(lm.id);
     ImGui::SameLine();
     ImGui::TextDisabled("#%d az %.1f el %.1f", lm.id, directionAzimuthDeg(lm.directionC0),
                         directionElevationDeg(lm.directionC0));
@@ -141,11 +140,11 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
                          lm.quality.weakUniqueness ? "weak uniqueness" : "");
     }
     bool enabled = lm.enabled;
-    if (ImGui::Checkbox("on", &enabled)) session.setLandmarkEnabled(lm.id, enabled);
+    if (ImGui::Checkbox("on", &enabled)) editor.setEnabled(lm.id, enabled);
     ImGui::SameLine();
     if (ImGui::SmallButton("recapture")) {
-      std::string why;
-      if (!session.recaptureLandmark(lm.id, &why)) message_ = "recapture: " + why;
+      const Status recaptured = editor.recapture(lm.id);
+      if (!recaptured) message_ = "recapture: " + recaptured.why();
     }
     ImGui::SameLine();
     if (ImGui::SmallButton("delete")) remove = lm.id;
@@ -157,7 +156,7 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
       }
       ImGui::SetNextItemWidth(200);
       if (ImGui::InputText("label", label_, sizeof label_, ImGuiInputTextFlags_EnterReturnsTrue))
-        session.renameLandmark(lm.id, label_);
+        editor.rename(lm.id, label_);
       ImGui::GetWindowDrawList()->AddRect(
           ImVec2(rowStart.x - 2, rowStart.y - 2),
           ImVec2(rowStart.x + ImGui::GetContentRegionAvail().x, ImGui::GetCursorScreenPos().y),
@@ -166,7 +165,7 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
     ImGui::Separator();
     ImGui::PopID();
   }
-  if (remove) session.removeLandmark(*remove);
+  if (remove) editor.remove(*remove);
   ImGui::EndChild();
   ImGui::End();
 }

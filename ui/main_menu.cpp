@@ -1,6 +1,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "ui/actions.h"
 #include "ui/panels.h"
 
 namespace vantage::ui {
@@ -22,29 +23,24 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
     if (ImGui::MenuItem("Open...", "Ctrl+O")) view.openDialog = true;
     if (ImGui::BeginMenu("Open recent", !session.recentFiles().paths().empty())) {
       for (const std::string& p : session.recentFiles().paths())
-        if (ImGui::MenuItem(p.c_str())) session.requestOpen(p);
+        if (ImGui::MenuItem(p.c_str())) session.unsavedWork().requestOpen(p);
       ImGui::EndMenu();
     }
-    if (ImGui::MenuItem("Save", "Ctrl+S", false, session.isOpen())) {
-      try {
-        session.save();
-      } catch (const std::exception& e) {
-        session.report(std::string("not saved: ") + e.what());
-      }
-    }
+    if (ImGui::MenuItem("Save", "Ctrl+S", false, session.isOpen())) session.trySave();
     if (ImGui::MenuItem("Save site as...", "Ctrl+Shift+S", false, session.isOpen()))
       view.saveAsDialog = true;
     if (ImGui::MenuItem("Export site file...", "Ctrl+E", false, session.isOpen()))
       view.exportDialog = true;
     ImGui::Separator();
-    if (ImGui::MenuItem("Quit", "Ctrl+Q")) session.requestQuit();
+    if (ImGui::MenuItem("Quit", "Ctrl+Q")) session.unsavedWork().requestQuit();
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Edit")) {
-    const bool canUndo = session.isOpen() && session.document().canUndo();
-    const bool canRedo = session.isOpen() && session.document().canRedo();
-    const std::string undo = canUndo ? "Undo " + session.document().undoDescription() : "Undo";
-    const std::string redo = canRedo ? "Redo " + session.document().redoDescription() : "Redo";
+    const SiteDocument* doc = session.isOpen() ? &session.files().document() : nullptr;
+    const bool canUndo = doc && doc->canUndo();
+    const bool canRedo = doc && doc->canRedo();
+    const std::string undo = canUndo ? "Undo " + doc->undoDescription() : "Undo";
+    const std::string redo = canRedo ? "Redo " + doc->redoDescription() : "Redo";
     if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, canUndo)) session.undo();
     if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, canRedo)) session.redo();
     ImGui::EndMenu();
@@ -52,13 +48,12 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
   if (ImGui::BeginMenu("View")) {
     ImGui::MenuItem("Overlay", nullptr, &view.overlay.visible);
     ImGui::MenuItem("Loupe", "M", &view.loupe);
-    if (ImGui::MenuItem("Landmarks mode", "A", session.landmarkMode(), session.isOpen()))
-      session.setLandmarkMode(!session.landmarkMode());
-    ImGui::MenuItem("Verification", "V", &view.showVerification);
-    if (ImGui::MenuItem("Fit image", "0")) {
-      view.zoom = 1.0f;
-      view.panPx = ImVec2(0, 0);
-    }
+    const bool open = session.isOpen();
+    if (ImGui::MenuItem("Landmarks mode", "A", open && session.landmarks().mode(), open))
+      session.landmarks().toggleMode();
+    if (ImGui::MenuItem("Verification", "V", view.showVerification, open))
+      toggleVerification(session, view);
+    if (ImGui::MenuItem("Fit image", "0")) fitImage(view);
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {
@@ -74,20 +69,20 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
 
   if (view.openDialog) {
     ImGui::OpenPopup(kOpenPopup);
-    std::snprintf(
-        path_, sizeof path_, "%s",
-        session.projectPath().empty() ? session.sitePath().c_str() : session.projectPath().c_str());
+    std::snprintf(path_, sizeof path_, "%s",
+                  session.isOpen() ? session.files().basePath().c_str() : "");
     view.openDialog = false;
   }
   if (view.saveAsDialog) {
     ImGui::OpenPopup(kSaveAsPopup);
-    std::snprintf(path_, sizeof path_, "%s", session.sitePath().c_str());
+    std::snprintf(path_, sizeof path_, "%s",
+                  session.isOpen() ? session.files().sitePath().c_str() : "");
     view.saveAsDialog = false;
   }
   if (view.exportDialog) {
     ImGui::OpenPopup(kExportPopup);
     if (exportPath_[0] == '\0') {
-      const std::filesystem::path site(session.sitePath());
+      const std::filesystem::path site(session.files().sitePath());
       std::snprintf(exportPath_, sizeof exportPath_, "%s",
                     (site.parent_path() / (site.stem().string() + "-export.json")).c_str());
     }
@@ -104,13 +99,12 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     if (!exportError_.empty())
       ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", exportError_.c_str());
     if (ImGui::Button("Export") || enter) {
-      try {
-        session.exportSite(exportPath_);
-        session.report(std::string("exported ") + exportPath_ + " (" +
-                       std::to_string(session.site().landmarks.size()) + " landmarks)");
+      if (const Status exported = session.files().exportSite(exportPath_)) {
+        session.messages().report(std::string("exported ") + exportPath_ + " (" +
+                                  std::to_string(session.site().landmarks.size()) + " landmarks)");
         ImGui::CloseCurrentPopup();
-      } catch (const std::exception& e) {
-        exportError_ = std::string("not exported, the site is not valid:\n") + e.what();
+      } else {
+        exportError_ = "not exported, the site is not valid:\n" + exported.why();
       }
     }
     ImGui::SameLine();
@@ -127,7 +121,7 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     for (const std::string& p : session.recentFiles().paths())
       if (ImGui::Selectable(p.c_str())) std::snprintf(path_, sizeof path_, "%s", p.c_str());
     if (ImGui::Button("Open") || enter) {
-      session.requestOpen(path_);
+      session.unsavedWork().requestOpen(path_);
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
@@ -140,11 +134,7 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     const bool enter =
         ImGui::InputText("site file", path_, sizeof path_, ImGuiInputTextFlags_EnterReturnsTrue);
     if (ImGui::Button("Save") || enter) {
-      try {
-        session.saveSiteAs(path_);
-      } catch (const std::exception& e) {
-        session.report(std::string("not saved: ") + e.what());
-      }
+      session.messages().check(session.files().saveSiteAs(path_), "not saved");
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
@@ -152,44 +142,48 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     ImGui::EndPopup();
   }
 
-  if (session.pendingQuestion() != GuardedAction::kNone && !ImGui::IsPopupOpen(kUnsavedPopup))
+  UnsavedWorkGuard& guard = session.unsavedWork();
+  if (guard.question() != GuardedAction::kNone && !ImGui::IsPopupOpen(kUnsavedPopup))
     ImGui::OpenPopup(kUnsavedPopup);
   placeNext();
   if (ImGui::BeginPopupModal(kUnsavedPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::Text("%s has unsaved changes.",
-                std::filesystem::path(session.sitePath()).filename().c_str());
-    ImGui::TextUnformatted(session.pendingQuestion() == GuardedAction::kQuit
+                session.isOpen()
+                    ? std::filesystem::path(session.files().sitePath()).filename().c_str()
+                    : "The site");
+    ImGui::TextUnformatted(guard.question() == GuardedAction::kQuit
                                ? "Save them before quitting?"
                                : "Save them before opening another file?");
-    if (ImGui::Button("Save")) session.answer(UnsavedAnswer::kSave);
+    if (ImGui::Button("Save")) guard.answer(UnsavedAnswer::kSave);
     ImGui::SameLine();
-    if (ImGui::Button("Discard")) session.answer(UnsavedAnswer::kDiscard);
+    if (ImGui::Button("Discard")) guard.answer(UnsavedAnswer::kDiscard);
     ImGui::SameLine();
     if (ImGui::Button("Cancel") || ImGui::IsKeyPressed(256 /* Escape */))
-      session.answer(UnsavedAnswer::kCancel);
-    if (session.pendingQuestion() == GuardedAction::kNone) ImGui::CloseCurrentPopup();
+      guard.answer(UnsavedAnswer::kCancel);
+    if (guard.question() == GuardedAction::kNone) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
 
-  if (session.recovery() && !ImGui::IsPopupOpen(kRecoveryPopup) &&
-      !ImGui::IsPopupOpen(kUnsavedPopup))
+  const bool recovery = session.isOpen() && session.files().recovery();
+  if (recovery && !ImGui::IsPopupOpen(kRecoveryPopup) && !ImGui::IsPopupOpen(kUnsavedPopup))
     ImGui::OpenPopup(kRecoveryPopup);
   placeNext();
   if (ImGui::BeginPopupModal(kRecoveryPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    if (const auto& r = session.recovery()) {
-      ImGui::Text("Unsaved work on %s from %s was found", r->documentPath.c_str(),
-                  r->savedUtc.c_str());
+    if (session.isOpen() && session.files().recovery()) {
+      const RecoveredWork& r = *session.files().recovery();
+      ImGui::Text("Unsaved work on %s from %s was found", r.documentPath.c_str(),
+                  r.savedUtc.c_str());
       ImGui::TextUnformatted("(the tool did not close normally).");
       if (ImGui::Button("Restore")) session.restoreRecovery();
       ImGui::SameLine();
-      if (ImGui::Button("Discard it")) session.dismissRecovery();
+      if (ImGui::Button("Discard it")) session.files().dismissRecovery();
     }
-    if (!session.recovery()) ImGui::CloseCurrentPopup();
+    if (!session.isOpen() || !session.files().recovery()) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
 
   if (message_.empty()) {
-    for (const std::string& m : session.takeMessages())
+    for (const std::string& m : session.messages().take())
       message_ += (message_.empty() ? "" : "\n") + m;
     if (!message_.empty()) ImGui::OpenPopup(kMessagePopup);
   }

@@ -78,9 +78,6 @@ class LandmarkPanel {
 class VerificationPanel {
  public:
   void draw(AuthoringSession& session, ViewState& view, ImVec2 pos, ImVec2 size);
-
- private:
-  std::string message_;
 };
 
 void drawHelpWindow(ViewState& view);

@@ -14,7 +14,7 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
     ImGui::End();
     return;
   }
-  SourceSettings settings = session.project().source;
+  SourceSettings settings = session.files().project().source;
   if (!edited_) {
     std::snprintf(recordingPath_, sizeof recordingPath_, "%s", settings.recordingPath.c_str());
     std::snprintf(camera_, sizeof camera_, "%s", settings.live.camera.c_str());
@@ -39,37 +39,35 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
     session.setSource(settings);
   }
 
-  if (SourceRunner* runner = session.runner()) {
-    if (!runner->error().empty())
-      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", runner->error().c_str());
-    else if (!runner->ready())
+  {
+    SourceFeed& source = session.source();
+    const std::string error = source.error();
+    if (!error.empty())
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", error.c_str());
+    else if (!source.ready())
       ImGui::TextUnformatted("starting...");
-    const bool paused = runner->paused();
-    if (ImGui::Button(paused ? "Play [P]" : "Pause [P]")) paused ? runner->play() : runner->pause();
+    if (ImGui::Button(source.paused() ? "Play [P]" : "Pause [P]")) source.togglePlay();
     ImGui::SameLine();
-    if (ImGui::Button("Step [.]")) {
-      runner->pause();
-      runner->step();
-    }
+    if (ImGui::Button("Step [.]")) source.stepOne();
     ImGui::SameLine();
-    float speed = static_cast<float>(runner->speed());
+    float speed = static_cast<float>(source.speed());
     ImGui::SetNextItemWidth(120);
     if (ImGui::SliderFloat("speed", &speed, 0.1f, 8.0f, "%.2fx", ImGuiSliderFlags_Logarithmic))
-      runner->setSpeed(speed);
-    const int64_t count = runner->frameCount();
+      source.setSpeed(speed);
+    const int64_t count = source.frameCount();
     if (count > 0) {
-      int frame = static_cast<int>(std::max<int64_t>(0, session.frameIndex()));
+      int frame = static_cast<int>(std::max<int64_t>(0, source.frameIndex()));
       ImGui::SetNextItemWidth(-1);
       if (ImGui::SliderInt("##seek", &frame, 0, static_cast<int>(count - 1), "frame %d"))
-        runner->seek(frame);
+        source.seek(frame);
     } else {
-      ImGui::Text("frame %lld (live)", static_cast<long long>(session.frameIndex()));
+      ImGui::Text("frame %lld (live)", static_cast<long long>(source.frameIndex()));
     }
-    ImGui::Text("t %.2f s   sensor samples %lld", static_cast<double>(session.frameTNs()) * 1e-9,
-                static_cast<long long>(session.sensorSamplesReceived()));
+    ImGui::Text("t %.2f s   sensor samples %lld", static_cast<double>(source.frameTNs()) * 1e-9,
+                static_cast<long long>(source.sensorSamplesReceived()));
   }
   if (settings.kind == SourceKind::kSimulator) {
-    bool manual = session.manualHead();
+    bool manual = session.source().manualHead();
     if (ImGui::Checkbox("manual head (I/J/K/L, right drag)", &manual))
       session.setManualHead(manual);
     if (!manual)
@@ -88,7 +86,7 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
   ImGui::SameLine();
   ImGui::SetNextItemWidth(90);
   ImGui::SliderFloat("width", &view.overlay.thicknessPx, 1.0f, 5.0f, "%.1f px");
-  for (const std::string& problem : session.modelProblems())
+  for (const std::string& problem : session.wireframes().problems())
     ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", problem.c_str());
   ImGui::End();
 }

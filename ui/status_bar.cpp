@@ -11,25 +11,27 @@ void StatusBar::draw(const AuthoringSession& session, ImVec2 pos, ImVec2 size) {
                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings);
   ImGui::PopStyleVar();
   if (session.isOpen()) {
-    ImGui::Text("%s", session.dirty() ? "* modified" : "saved");
+    ImGui::Text("%s", session.files().dirty() ? "* modified" : "saved");
     ImGui::SameLine(90);
-    if (const auto R_ST = session.sensorAtFrame()) {
+    if (const auto R_ST = session.source().sensorAtFrame()) {
       const EulerZXY s = toEuler(*R_ST);
       ImGui::Text("sensor %.2f %.2f %.2f", s.rollDeg, s.pitchDeg, s.azimuthDeg);
     } else {
       ImGui::TextUnformatted("sensor -");
     }
     ImGui::SameLine(330);
-    if (const auto R = session.calibratedR_VW()) {
+    if (const auto R = session.calibration().calibratedR_VW()) {
       const EulerZXY c = toEuler(*R);
       ImGui::Text("calibrated %.2f %.2f %.2f", c.rollDeg, c.pitchDeg, c.azimuthDeg);
     } else {
       ImGui::TextUnformatted("calibrated -");
     }
     ImGui::SameLine(600);
-    ImGui::Text("frame %lld", static_cast<long long>(session.frameIndex()));
+    ImGui::Text("frame %lld", static_cast<long long>(session.source().frameIndex()));
     ImGui::SameLine(720);
-    ImGui::Text("%s", session.stage() == WorkflowStage::kAligning ? "aligning" : "tuning theta_SV");
+    ImGui::Text("%s", session.calibration().stage() == WorkflowStage::kAligning
+                          ? "aligning"
+                          : "tuning theta_SV");
   }
   ImGui::SameLine(ImGui::GetWindowWidth() - 90);
   ImGui::Text("%.0f fps", static_cast<double>(ImGui::GetIO().Framerate));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "ui/actions.h"
 #include "ui/keys.h"
 
 namespace vantage::ui {
@@ -19,7 +20,7 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
   if (view_.showVerification) {
     // Verification: the matcher's view takes the whole side.
     verificationPanel_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, bodyH));
-  } else if (session.landmarkMode()) {
+  } else if (session.isOpen() && session.landmarks().mode()) {
     const float calH = bodyH * 0.26f;
     calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
     landmarks_.draw(session, view_, thumbnails, ImVec2(sideX, top + calH),
@@ -42,7 +43,7 @@ void VantageUi::handleShortcuts(AuthoringSession& session, const std::vector<Key
   const ImGuiIO& io = ImGui::GetIO();
   if (io.WantTextInput) return;
   for (const KeyEvent& e : keys) handleKey(session, e);
-  if (ImGui::IsPopupOpen(nullptr, ImGuiPopupFlags_AnyPopupId)) return;
+  if (ImGui::IsPopupOpen(nullptr, ImGuiPopupFlags_AnyPopupId) || !session.isOpen()) return;
   // Manual head: held keys turn at 30 deg/s.
   const double turn = 30.0 * static_cast<double>(io.DeltaTime);
   double dAz = 0, dPitch = 0;
@@ -50,7 +51,7 @@ void VantageUi::handleShortcuts(AuthoringSession& session, const std::vector<Key
   if (io.KeysDown[keys::letter('L')]) dAz -= turn;
   if (io.KeysDown[keys::letter('I')]) dPitch += turn;
   if (io.KeysDown[keys::letter('K')]) dPitch -= turn;
-  if (dAz != 0 || dPitch != 0) session.turnHead(dAz, dPitch);
+  if (dAz != 0 || dPitch != 0) session.source().turnHead(dAz, dPitch);
 }
 
 void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
@@ -60,36 +61,27 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
     if (key == keys::letter('Z')) e.shift ? session.redo() : session.undo();
     if (key == keys::letter('Y')) session.redo();
     if (e.repeat) return;
-    if (key == keys::letter('Q')) session.requestQuit();
+    if (key == keys::letter('Q')) session.unsavedWork().requestQuit();
     if (key == keys::letter('O')) view_.openDialog = true;
     if (key == keys::letter('E') && session.isOpen()) view_.exportDialog = true;
     if (key == keys::letter('S')) {
-      if (e.shift) {
+      if (e.shift)
         view_.saveAsDialog = true;
-      } else {
-        try {
-          session.save();
-        } catch (const std::exception& ex) {
-          session.report(std::string("not saved: ") + ex.what());
-        }
-      }
+      else
+        session.trySave();
     }
     return;
   }
   // The rest act on the image: not while a dialog is up.
   if (ImGui::IsPopupOpen(nullptr, ImGuiPopupFlags_AnyPopupId) || !session.isOpen()) return;
-  if (key == keys::letter('A') && !e.repeat) session.setLandmarkMode(!session.landmarkMode());
-  if (key == keys::letter('V') && !e.repeat) {
-    view_.showVerification = !view_.showVerification;
-    if (view_.showVerification && !session.verification()) {
-      std::string why;
-      if (!session.startVerification(&why)) session.report("cannot verify: " + why);
-    }
-  }
-  if (key == keys::letter('D') && !e.repeat && view_.showVerification && session.verification())
-    session.verification()->injectDrift(view_.injectDriftDeg);
-  const std::optional<int> selected = session.selectedLandmark();
-  if (session.landmarkMode() && selected && session.stage() == WorkflowStage::kTuning &&
+  LandmarkEditor& landmarks = session.landmarks();
+  CalibrationWorkflow& calibration = session.calibration();
+  SourceFeed& source = session.source();
+  if (key == keys::letter('A') && !e.repeat) landmarks.toggleMode();
+  if (key == keys::letter('V') && !e.repeat) toggleVerification(session, view_);
+  if (key == keys::letter('D') && !e.repeat && view_.showVerification) injectDrift(session, view_);
+  const std::optional<int> selected = landmarks.selected();
+  if (landmarks.mode() && selected && calibration.stage() == WorkflowStage::kTuning &&
       (key == keys::kLeft || key == keys::kRight || key == keys::kUp || key == keys::kDown)) {
     // The arrows move the selected landmark (image v grows downwards).
     const double step = e.shift ? 0.1 : 1.0;
@@ -97,38 +89,25 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
                    : key == keys::kRight ? Vec2(step, 0)
                    : key == keys::kUp    ? Vec2(0, -step)
                                          : Vec2(0, step);
-    std::string why;
-    if (!session.nudgeLandmark(*selected, d, &why)) session.report("nudge: " + why);
-  } else if (session.stage() == WorkflowStage::kAligning) {
-    if (key == keys::kSpace && !e.repeat) session.capture();
+    session.messages().check(landmarks.nudge(*selected, d), "nudge");
+  } else if (calibration.stage() == WorkflowStage::kAligning) {
+    if (key == keys::kSpace && !e.repeat) calibration.capture();
   } else {
     const double step = e.shift ? 0.01 : 0.1;
-    if (key == keys::kLeft) session.nudgeThetaSV(-step);
-    if (key == keys::kRight) session.nudgeThetaSV(step);
-    if (key == keys::letter('R') && !e.repeat) session.realign();
+    if (key == keys::kLeft) calibration.nudgeThetaSV(-step);
+    if (key == keys::kRight) calibration.nudgeThetaSV(step);
+    if (key == keys::letter('R') && !e.repeat) calibration.realign();
   }
-  if (SourceRunner* runner = session.runner()) {
-    if (key == keys::kPeriod) {
-      runner->pause();
-      runner->step();
-    }
-    if (e.repeat) return;
-    if (key == keys::letter('P')) runner->paused() ? runner->play() : runner->pause();
-    if (key == keys::kLeftBracket) runner->setSpeed(runner->speed() * 0.5);
-    if (key == keys::kRightBracket) runner->setSpeed(runner->speed() * 2.0);
-    if (key == keys::kHome) runner->seek(0);
-  }
+  if (key == keys::kPeriod) source.stepOne();
   if (e.repeat) return;
-  if (key == keys::kDelete && session.landmarkMode() && selected) session.removeLandmark(*selected);
-  if (key == keys::kEscape) {
-    session.selectLandmark(std::nullopt);
-    session.clearSuggestions();
-  }
+  if (key == keys::letter('P')) source.togglePlay();
+  if (key == keys::kLeftBracket) source.setSpeed(source.speed() * 0.5);
+  if (key == keys::kRightBracket) source.setSpeed(source.speed() * 2.0);
+  if (key == keys::kHome) source.seek(0);
+  if (key == keys::kDelete && landmarks.mode() && selected) landmarks.remove(*selected);
+  if (key == keys::kEscape) landmarks.deselect();
   if (key == keys::letter('M')) view_.loupe = !view_.loupe;
-  if (key == keys::k0) {
-    view_.zoom = 1.0f;
-    view_.panPx = ImVec2(0, 0);
-  }
+  if (key == keys::k0) fitImage(view_);
 }
 
 }  // namespace vantage::ui

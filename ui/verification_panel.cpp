@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "ui/actions.h"
 #include "ui/panels.h"
 
 namespace vantage::ui {
@@ -48,26 +49,18 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
     ImGui::End();
     return;
   }
-  LiveVerification* v = session.verification();
-  if (!v) {
-    if (ImGui::Button("Start tracking the landmarks")) {
-      std::string why;
-      message_ = session.startVerification(&why) ? "" : "cannot verify: " + why;
-    }
+  VerificationRun& run = session.verification();
+  if (!run.running()) {
+    if (ImGui::Button("Start tracking the landmarks")) startVerification(session);
+  } else if (ImGui::Button("Stop")) {
+    run.stop();
   } else {
-    if (ImGui::Button("Stop")) {
-      session.stopVerification();
-      v = nullptr;
-    } else {
-      ImGui::SameLine();
-      if (ImGui::Button("Restart with the site")) session.startVerification();
-      v = session.verification();
-    }
+    ImGui::SameLine();
+    if (ImGui::Button("Restart with the site")) startVerification(session);
   }
   ImGui::SameLine();
-  if (ImGui::Button("Back to landmarks [V]")) view.showVerification = false;
-  if (!message_.empty()) ImGui::TextColored(ImVec4(1, 0.5f, 0.3f, 1), "%s", message_.c_str());
-  if (!v) {
+  if (ImGui::Button("Back to landmarks [V]")) toggleVerification(session, view);
+  if (!run.running()) {
     ImGui::TextWrapped(
         "Tracks the site's enabled landmarks on the source with the runtime's DriftCompensator "
         "(live mode, its own thread) and shows the matches and the correction.");
@@ -81,19 +74,20 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
   ImGui::SetNextItemWidth(120);
   ImGui::SliderFloat("##inject", &view.injectDriftDeg, -3.0f, 3.0f, "%.2f deg");
   ImGui::SameLine();
-  if (ImGui::Button("Inject azimuth drift [D]")) v->injectDrift(view.injectDriftDeg);
+  if (ImGui::Button("Inject azimuth drift [D]")) injectDrift(session, view);
 
-  const DriftCorrection c = v->correction();
-  const CompensatorStats st = v->stats();
+  const LiveVerification& v = run.live();
+  const DriftCorrection c = v.correction();
+  const CompensatorStats st = v.stats();
   ImGui::Text("correction az %+.3f pitch %+.3f roll %+.3f deg", c.azimuthDeg, c.pitchDeg,
               c.rollDeg);
-  ImGui::Text("%d landmarks; frames %lld matched, %lld dropped, %lld updates", v->landmarkCount(),
+  ImGui::Text("%d landmarks; frames %lld matched, %lld dropped, %lld updates", v.landmarkCount(),
               static_cast<long long>(st.framesProcessed), static_cast<long long>(st.framesDropped),
               static_cast<long long>(st.updates));
 
   // The plots: the correction, and with truth the registration error.
   std::vector<float> corr, errU, errC;
-  for (const VerificationSample& s : v->history()) {
+  for (const VerificationSample& s : v.history()) {
     corr.push_back(static_cast<float>(s.correction.azimuthDeg));
     if (s.uncorrected && s.corrected) {
       errU.push_back(static_cast<float>(s.uncorrected->meanPx));
@@ -111,7 +105,7 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
     plot("##errC", errC, text, ImVec2(plotW, 45));
   }
 
-  const std::optional<FrameResult>& r = v->lastResult();
+  const std::optional<FrameResult>& r = v.lastResult();
   if (!r) {
     ImGui::TextDisabled("waiting for the matcher...");
     ImGui::End();
@@ -121,10 +115,9 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
               r->used, r->updated ? ", updated" : "", r->costUs);
   std::vector<Row> rows;
   for (const LandmarkObservation& o : r->landmarks) {
-    const Landmark* lm = session.landmark(o.id);
+    const Landmark* lm = session.landmarks().find(o.id);
     rows.push_back({o.id, lm ? lm->label : "?", &o});
   }
-  const double degPerPx = radToDeg(std::atan(1.0 / session.site().camera.fx));
   const ImGuiTableFlags flags = ImGuiTableFlags_Sortable | ImGuiTableFlags_RowBg |
                                 ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_ScrollY;
   if (ImGui::BeginTable("matches", 5, flags, ImVec2(0, 0))) {
@@ -160,7 +153,7 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
       ImGui::TableNextColumn();
       if (o.reliable) ImGui::Text("%.2f", o.residualPx);
       ImGui::TableNextColumn();
-      if (o.reliable) ImGui::Text("%.4f", o.residualPx * degPerPx);
+      if (o.reliable) ImGui::Text("%.4f", run.residualDeg(o.residualPx));
     }
     ImGui::EndTable();
   }

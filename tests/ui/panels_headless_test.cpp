@@ -55,7 +55,7 @@ TEST(PanelsHeadless, EveryPanelRunsAndShortcutsDriveTheWorkflow) {
   o.startPaused = true;
   o.recentFilesPath = "";
   AuthoringSession s(o);
-  s.open(test::copyDemoProject(dir));
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
   HeadlessImGui imgui;
   ui::VantageUi ui;
   ui.view().showHelp = true;  // the help window too
@@ -63,15 +63,15 @@ TEST(PanelsHeadless, EveryPanelRunsAndShortcutsDriveTheWorkflow) {
   ImDrawData* data = imgui.frame(ui, s);
   ASSERT_NE(data, nullptr);
   EXPECT_GE(data->CmdListsCount, 5);  // image, three panels, status bar, menu, help
-  s.runner()->step();
-  ASSERT_TRUE(s.waitForFrame(0.0)) << s.sourceError();
+  s.source().stepOne();
+  ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
   for (int i = 0; i < 30; ++i) imgui.frame(ui, s);
   EXPECT_GT(imgui.frame(ui, s)->TotalVtxCount, 1000);
 
   // Space captures while aligning; arrows nudge theta_SV; Ctrl+Z undoes the run.
   imgui.frame(ui, s, ui::keys::kSpace);
   ASSERT_TRUE(s.site().calibrationInfo.calibrated);
-  EXPECT_EQ(s.stage(), WorkflowStage::kTuning);
+  EXPECT_EQ(s.calibration().stage(), WorkflowStage::kTuning);
   const double thetaSV0 = s.site().calibration.thetaSVDeg;
   imgui.frame(ui, s, ui::keys::kRight);
   release(imgui, ui, s);
@@ -90,22 +90,22 @@ TEST(PanelsHeadless, EveryPanelRunsAndShortcutsDriveTheWorkflow) {
   // Ctrl+Q with unsaved work raises the question (a modal) instead of quitting.
   imgui.frame(ui, s, ui::keys::letter('Q'), false, true);
   release(imgui, ui, s);
-  EXPECT_EQ(s.pendingQuestion(), GuardedAction::kQuit);
-  EXPECT_FALSE(s.quitApproved());
+  EXPECT_EQ(s.unsavedWork().question(), GuardedAction::kQuit);
+  EXPECT_FALSE(s.unsavedWork().quitApproved());
   for (int i = 0; i < 5; ++i) imgui.frame(ui, s);
-  s.answer(UnsavedAnswer::kCancel);
+  s.unsavedWork().answer(UnsavedAnswer::kCancel);
 
   // Ctrl+S saves; then quitting needs no question.
   imgui.frame(ui, s, ui::keys::letter('S'), false, true);
   release(imgui, ui, s);
-  EXPECT_FALSE(s.dirty());
+  EXPECT_FALSE(s.files().dirty());
   imgui.frame(ui, s, ui::keys::letter('Q'), false, true);
-  EXPECT_TRUE(s.quitApproved());
+  EXPECT_TRUE(s.unsavedWork().quitApproved());
 
   // The panels keep running while the source plays and after a realign.
-  s.runner()->play();
+  s.source().play();
   imgui.frame(ui, s, ui::keys::letter('R'));
-  EXPECT_EQ(s.stage(), WorkflowStage::kAligning);
+  EXPECT_EQ(s.calibration().stage(), WorkflowStage::kAligning);
   for (int i = 0; i < 60; ++i) {
     s.update(0.0);
     imgui.frame(ui, s);
@@ -130,12 +130,12 @@ TEST(PanelsHeadless, LandmarkAndVerificationPanelsDriveTheSession) {
   o.startPaused = true;
   o.recentFilesPath = "";
   AuthoringSession s(o);
-  s.open(test::copyDemoProject(dir));
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
   HeadlessImGui imgui;
   ui::VantageUi ui;
-  while (s.frameIndex() < 10) {
-    s.runner()->step();
-    ASSERT_TRUE(s.waitForFrame(0.0)) << s.sourceError();
+  while (s.source().frameIndex() < 10) {
+    s.source().stepOne();
+    ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
   }
   imgui.frame(ui, s, ui::keys::kSpace);
   release(imgui, ui, s);
@@ -144,7 +144,7 @@ TEST(PanelsHeadless, LandmarkAndVerificationPanelsDriveTheSession) {
   // A switches to landmarks mode (the landmark panel replaces source and assistant).
   imgui.frame(ui, s, ui::keys::letter('A'));
   release(imgui, ui, s);
-  ASSERT_TRUE(s.landmarkMode());
+  ASSERT_TRUE(s.landmarks().mode());
   // A click on the image at a textured pixel adds a landmark there (snapped).
   const Vec2 pixel(400, 300);
   const ui::ViewState& v = ui.view();
@@ -152,46 +152,49 @@ TEST(PanelsHeadless, LandmarkAndVerificationPanelsDriveTheSession) {
     return ImVec2(v.imageMinPx.x + (static_cast<float>(p.x()) + 0.5f) * v.imageScale,
                   v.imageMinPx.y + (static_cast<float>(p.y()) + 0.5f) * v.imageScale);
   };
-  click(imgui, ui, s, screenOf(s.refineLandmarkPixel(pixel)));
+  click(imgui, ui, s, screenOf(s.landmarks().refinePixel(pixel)));
   ASSERT_EQ(s.site().landmarks.size(), 1u);
   const int id = s.site().landmarks[0].id;
-  EXPECT_EQ(s.selectedLandmark(), id);
-  const Vec2 p0 = *s.landmarkPixel(id);
-  EXPECT_LT((p0 - s.refineLandmarkPixel(pixel)).norm(), 0.6);  // within the click's rounding
+  EXPECT_EQ(s.landmarks().selected(), id);
+  const Vec2 p0 = *s.landmarks().pixelOf(id);
+  EXPECT_LT((p0 - s.landmarks().refinePixel(pixel)).norm(), 0.6);  // within the click's rounding
   // The arrows now nudge the landmark, not theta_SV.
   const double thetaSV = s.site().calibration.thetaSVDeg;
   imgui.frame(ui, s, ui::keys::kRight);
   release(imgui, ui, s);
   imgui.frame(ui, s, ui::keys::kDown, /*shift=*/true);
   release(imgui, ui, s);
-  EXPECT_LT((*s.landmarkPixel(id) - (p0 + Vec2(1.0, 0.1))).norm(), 0.02);
+  EXPECT_LT((*s.landmarks().pixelOf(id) - (p0 + Vec2(1.0, 0.1))).norm(), 0.02);
   EXPECT_EQ(s.site().calibration.thetaSVDeg, thetaSV);
   // A click on the landmark selects it rather than adding another.
-  s.selectLandmark(std::nullopt);
-  click(imgui, ui, s, screenOf(*s.landmarkPixel(id)));
-  EXPECT_EQ(s.selectedLandmark(), id);
+  s.landmarks().select(std::nullopt);
+  click(imgui, ui, s, screenOf(*s.landmarks().pixelOf(id)));
+  EXPECT_EQ(s.landmarks().selected(), id);
   EXPECT_EQ(s.site().landmarks.size(), 1u);
-  ASSERT_GT(s.suggestLandmarks(4), 0);
+  const Result<int> suggested = s.landmarks().suggest(4);
+  ASSERT_TRUE(suggested) << suggested.why();
+  ASSERT_GT(*suggested, 0);
   for (int i = 0; i < 5; ++i) imgui.frame(ui, s);
-  while (!s.suggestions().empty()) s.acceptSuggestion(0);
+  while (!s.landmarks().suggestions().empty()) ASSERT_TRUE(s.landmarks().acceptSuggestion(0));
 
   // V starts the verification view; the matcher's results reach the panel; D injects drift.
   imgui.frame(ui, s, ui::keys::letter('V'));
   release(imgui, ui, s);
   ASSERT_TRUE(ui.view().showVerification);
-  ASSERT_NE(s.verification(), nullptr);
+  ASSERT_TRUE(s.verification().running());
   for (int i = 0; i < 10; ++i) {
-    s.runner()->step();
+    s.source().stepOne();
     ASSERT_TRUE(s.waitForFrame(0.0));
-    s.verification()->flush();
+    s.verification().flush();
     s.update(0.0);
     EXPECT_GT(imgui.frame(ui, s)->TotalVtxCount, 1000);
   }
-  ASSERT_TRUE(s.verification()->lastResult());
-  const double before = s.verification()->correction().azimuthDeg;
+  ASSERT_TRUE(s.verification().live().lastResult());
+  const double before = s.verification().live().correction().azimuthDeg;
   imgui.frame(ui, s, ui::keys::letter('D'));
   release(imgui, ui, s);
-  EXPECT_NEAR(s.verification()->correction().azimuthDeg - before, ui.view().injectDriftDeg, 0.05);
+  EXPECT_NEAR(s.verification().live().correction().azimuthDeg - before, ui.view().injectDriftDeg,
+              0.05);
 
   // Ctrl+E asks for the export dialog, which the next frame opens.
   imgui.frame(ui, s, ui::keys::letter('E'), false, /*ctrl=*/true);

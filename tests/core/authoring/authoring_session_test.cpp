@@ -23,98 +23,104 @@ AuthoringSessionOptions pausedOptions() {
 
 // Steps the paused source until frame `index` is shown.
 void stepTo(AuthoringSession& s, int64_t index) {
-  while (s.frameIndex() < index || !s.hasFrame()) {
-    s.runner()->step();
-    ASSERT_TRUE(s.waitForFrame(0.0)) << s.sourceError();
+  while (s.source().frameIndex() < index || !s.source().hasFrame()) {
+    s.source().stepOne();
+    ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
   }
 }
 
 void seekTo(AuthoringSession& s, int64_t index) {
-  s.runner()->seek(index);
-  while (s.frameIndex() != index) ASSERT_TRUE(s.waitForFrame(0.0)) << s.sourceError();
+  s.source().seek(index);
+  while (s.source().frameIndex() != index) ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
 }
 
 TEST(AuthoringSession, CaptureDuringTheHoldRecoversRollAndPitchOfTheMounting) {
   TempDir dir;
   test::useStateDir(dir);
   AuthoringSession s(pausedOptions());
-  s.open(test::copyDemoProject(dir));
-  EXPECT_EQ(s.stage(), WorkflowStage::kAligning);
-  EXPECT_DOUBLE_EQ(s.thetaVW0Deg(), s.project().source.simulator.initialAzimuthDeg);
-  EXPECT_FALSE(s.wireframes().empty());
-  EXPECT_FALSE(s.overlayPolylines().empty());  // the model is in view at R_VW^0
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
+  EXPECT_EQ(s.calibration().stage(), WorkflowStage::kAligning);
+  EXPECT_DOUBLE_EQ(s.calibration().thetaVW0Deg(),
+                   s.files().project().source.simulator.initialAzimuthDeg);
+  EXPECT_FALSE(s.wireframes().models().empty());
+  EXPECT_FALSE(s.calibration().overlayPolylines().empty());  // the model is in view at R_VW^0
   stepTo(s, 15);
 
-  const CaptureResult c = s.capture();
-  ASSERT_TRUE(c.ok) << c.why;
-  EXPECT_GE(c.average.count, 40);  // 0.2 s at 250 Hz
-  EXPECT_LT(c.average.spreadDeg, 0.05);
-  EXPECT_EQ(s.stage(), WorkflowStage::kTuning);
-  EXPECT_TRUE(s.dirty());
+  const Result<Capture> c = s.calibration().capture();
+  ASSERT_TRUE(c) << c.why();
+  EXPECT_GE(c->average.count, 40);  // 0.2 s at 250 Hz
+  EXPECT_LT(c->average.spreadDeg, 0.05);
+  EXPECT_EQ(s.calibration().stage(), WorkflowStage::kTuning);
+  EXPECT_TRUE(s.files().dirty());
 
-  const auto truth = s.simulatorTruth();
+  const auto truth = s.source().simulatorTruth();
   ASSERT_TRUE(truth);
   const EulerZXY mount = toEuler(truth->R_VS.transpose());
   const SensorCalibration& cal = s.site().calibration;
   EXPECT_NEAR(cal.phiSVDeg, mount.rollDeg, 0.1);
   EXPECT_NEAR(cal.psiSVDeg, mount.pitchDeg, 0.1);
   // Aligned view: the calibrated sensor gives R_VW^0 exactly.
-  EXPECT_LT(rotationAngleDeg(*s.calibratedR_VW(), Ry(s.thetaVW0Deg())), 0.02);
+  EXPECT_LT(rotationAngleDeg(*s.calibration().calibratedR_VW(), Ry(s.calibration().thetaVW0Deg())),
+            0.02);
 
   // With the true theta_SV the overlay follows the head after the hold.
-  s.setThetaSV(truth->thetaSVDeg);
+  s.calibration().setThetaSV(truth->thetaSVDeg);
   seekTo(s, 70 * 30);  // 70 s: 10 s into the head motion
-  ASSERT_TRUE(s.frameTruthR_VW());
-  EXPECT_GT(rotationAngleDeg(*s.frameTruthR_VW(), Ry(s.thetaVW0Deg())), 5.0);  // moved
+  ASSERT_TRUE(s.source().frameTruthR_VW());
+  EXPECT_GT(rotationAngleDeg(*s.source().frameTruthR_VW(), Ry(s.calibration().thetaVW0Deg())),
+            5.0);  // moved
   // What is left is the sensor's own azimuth error over 70 s and the turns (drift 5 deg/h,
   // scale factor 0.1%), which the runtime's landmarks correct.
-  EXPECT_LT(rotationAngleDeg(*s.calibratedR_VW(), *s.frameTruthR_VW()), 0.4);
-  EXPECT_LT(rotationAngleDeg(s.overlayR_VW(), *s.frameTruthR_VW()), 0.4);
+  EXPECT_LT(rotationAngleDeg(*s.calibration().calibratedR_VW(), *s.source().frameTruthR_VW()), 0.4);
+  EXPECT_LT(rotationAngleDeg(s.calibration().overlayR_VW(), *s.source().frameTruthR_VW()), 0.4);
 }
 
 TEST(AuthoringSession, ThetaSVNudgesAreOneUndoStepAndKeepEquation11) {
   TempDir dir;
   test::useStateDir(dir);
   AuthoringSession s(pausedOptions());
-  s.open(test::copyDemoProject(dir));
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
   stepTo(s, 5);
-  ASSERT_TRUE(s.capture().ok);
+  ASSERT_TRUE(s.calibration().capture());
   const SensorCalibration captured = s.site().calibration;
   const double thetaST0 = captured.thetaST0Deg();
 
-  for (int i = 0; i < 5; ++i) s.nudgeThetaSV(0.1);
-  s.nudgeThetaSV(-0.01);
-  s.nudgeThetaSV(-0.01);
+  for (int i = 0; i < 5; ++i) s.calibration().nudgeThetaSV(0.1);
+  s.calibration().nudgeThetaSV(-0.01);
+  s.calibration().nudgeThetaSV(-0.01);
   EXPECT_NEAR(s.site().calibration.thetaSVDeg, captured.thetaSVDeg + 0.48, 1e-9);
   EXPECT_NEAR(angleDiffDeg(s.site().calibration.thetaTWDeg, captured.thetaTWDeg), 0.48, 1e-9);
   EXPECT_NEAR(s.site().calibration.thetaST0Deg(), thetaST0, 1e-9);  // eq. (11) kept
-  EXPECT_LT(rotationAngleDeg(*s.calibratedR_VW(), Ry(s.thetaVW0Deg())), 0.02);
+  EXPECT_LT(rotationAngleDeg(*s.calibration().calibratedR_VW(), Ry(s.calibration().thetaVW0Deg())),
+            0.02);
 
   s.undo();  // the whole run of nudges
   EXPECT_NEAR(s.site().calibration.thetaSVDeg, captured.thetaSVDeg, 1e-12);
   EXPECT_TRUE(s.site().calibrationInfo.calibrated);
   s.undo();  // the capture
   EXPECT_FALSE(s.site().calibrationInfo.calibrated);
-  EXPECT_EQ(s.stage(), WorkflowStage::kAligning);
-  EXPECT_FALSE(s.dirty());
+  EXPECT_EQ(s.calibration().stage(), WorkflowStage::kAligning);
+  EXPECT_FALSE(s.files().dirty());
   s.redo();
   s.redo();
   EXPECT_NEAR(s.site().calibration.thetaSVDeg, captured.thetaSVDeg + 0.48, 1e-9);
-  EXPECT_EQ(s.stage(), WorkflowStage::kTuning);
+  EXPECT_EQ(s.calibration().stage(), WorkflowStage::kTuning);
 }
 
 TEST(AuthoringSession, CentringACueSetsTheInitialAzimuth) {
   TempDir dir;
   test::useStateDir(dir);
   AuthoringSession s(pausedOptions());
-  s.open(test::copyDemoProject(dir));
-  const double before = s.thetaVW0Deg();
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
+  const double before = s.calibration().thetaVW0Deg();
   const CameraIntrinsics& k = s.site().camera;
   // A cue 100 px right of the centre: turning right (azimuth down) centres it.
-  s.centreCueAt(Vec2(k.cx + 100.0, k.cy));
-  EXPECT_NEAR(angleDiffDeg(s.thetaVW0Deg(), before), -radToDeg(std::atan(100.0 / k.fx)), 1e-6);
-  s.centreCueAt(Vec2(k.cx, k.cy + 50.0));  // only the azimuth moves
-  EXPECT_NEAR(angleDiffDeg(s.thetaVW0Deg(), before), -radToDeg(std::atan(100.0 / k.fx)), 1e-6);
+  s.calibration().centreCueAt(Vec2(k.cx + 100.0, k.cy));
+  EXPECT_NEAR(angleDiffDeg(s.calibration().thetaVW0Deg(), before),
+              -radToDeg(std::atan(100.0 / k.fx)), 1e-6);
+  s.calibration().centreCueAt(Vec2(k.cx, k.cy + 50.0));  // only the azimuth moves
+  EXPECT_NEAR(angleDiffDeg(s.calibration().thetaVW0Deg(), before),
+              -radToDeg(std::atan(100.0 / k.fx)), 1e-6);
 }
 
 TEST(AuthoringSession, SaveAutosaveRecoveryAndTheUnsavedQuestion) {
@@ -124,81 +130,81 @@ TEST(AuthoringSession, SaveAutosaveRecoveryAndTheUnsavedQuestion) {
   double phi = 0.0;
   {
     AuthoringSession s(pausedOptions());
-    s.open(project);
-    EXPECT_FALSE(s.dirty());
-    EXPECT_FALSE(s.recovery());
+    ASSERT_TRUE(s.open(project));
+    EXPECT_FALSE(s.files().dirty());
+    EXPECT_FALSE(s.files().recovery());
     stepTo(s, 3);
-    ASSERT_TRUE(s.capture().ok);
-    s.nudgeThetaSV(0.3);
+    ASSERT_TRUE(s.calibration().capture());
+    s.calibration().nudgeThetaSV(0.3);
     phi = s.site().calibration.phiSVDeg;
     EXPECT_NE(s.title().find('*'), std::string::npos);
     s.update(100.0);
     s.update(106.0);  // past the autosave interval
-    const auto r = findRecovery(s.sitePath());
+    const auto r = findRecovery(s.files().sitePath());
     ASSERT_TRUE(r);
     EXPECT_TRUE(r->site.calibrationInfo.calibrated);
     EXPECT_NEAR(r->site.calibration.thetaSVDeg, s.site().calibration.thetaSVDeg, 1e-9);
 
-    s.requestQuit();  // unsaved work: asked, not quit
-    EXPECT_EQ(s.pendingQuestion(), GuardedAction::kQuit);
-    EXPECT_FALSE(s.quitApproved());
-    s.answer(UnsavedAnswer::kCancel);
-    EXPECT_FALSE(s.quitApproved());
-    EXPECT_TRUE(s.dirty());
+    s.unsavedWork().requestQuit();  // unsaved work: asked, not quit
+    EXPECT_EQ(s.unsavedWork().question(), GuardedAction::kQuit);
+    EXPECT_FALSE(s.unsavedWork().quitApproved());
+    s.unsavedWork().answer(UnsavedAnswer::kCancel);
+    EXPECT_FALSE(s.unsavedWork().quitApproved());
+    EXPECT_TRUE(s.files().dirty());
   }  // as if the tool crashed: the recovery file stays
 
   AuthoringSession s(pausedOptions());
-  s.open(project);
+  ASSERT_TRUE(s.open(project));
   EXPECT_FALSE(s.site().calibrationInfo.calibrated);  // the file on disk was never saved
-  ASSERT_TRUE(s.recovery());
+  ASSERT_TRUE(s.files().recovery());
   s.restoreRecovery();
   EXPECT_TRUE(s.site().calibrationInfo.calibrated);
   EXPECT_NEAR(s.site().calibration.phiSVDeg, phi, 1e-12);
-  EXPECT_TRUE(s.dirty());
-  s.save();
-  EXPECT_FALSE(s.dirty());
+  EXPECT_TRUE(s.files().dirty());
+  ASSERT_TRUE(s.files().save());
+  EXPECT_FALSE(s.files().dirty());
   EXPECT_EQ(s.title().find('*'), std::string::npos);
-  EXPECT_FALSE(findRecovery(s.sitePath()));
-  const Site saved = loadSite(s.sitePath());
+  EXPECT_FALSE(findRecovery(s.files().sitePath()));
+  const Site saved = loadSite(s.files().sitePath());
   EXPECT_TRUE(saved.calibrationInfo.calibrated);
   EXPECT_NEAR(saved.calibration.phiSVDeg, phi, 1e-9);
 
-  s.nudgeThetaSV(0.1);
-  s.requestOpen(project);  // reopening asks first
-  EXPECT_EQ(s.pendingQuestion(), GuardedAction::kOpen);
-  s.answer(UnsavedAnswer::kDiscard);
-  EXPECT_FALSE(s.dirty());
+  s.calibration().nudgeThetaSV(0.1);
+  s.unsavedWork().requestOpen(project);  // reopening asks first
+  EXPECT_EQ(s.unsavedWork().question(), GuardedAction::kOpen);
+  s.unsavedWork().answer(UnsavedAnswer::kDiscard);
+  EXPECT_FALSE(s.files().dirty());
   EXPECT_NEAR(s.site().calibration.thetaSVDeg, saved.calibration.thetaSVDeg, 1e-9);
-  s.requestQuit();
-  EXPECT_TRUE(s.quitApproved());
+  s.unsavedWork().requestQuit();
+  EXPECT_TRUE(s.unsavedWork().quitApproved());
 }
 
 TEST(AuthoringSession, ManualHeadTurnsTheCameraAndTheSensorFollows) {
   TempDir dir;
   test::useStateDir(dir);
   AuthoringSession s(pausedOptions());
-  s.open(test::copyDemoProject(dir));
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
   stepTo(s, 3);
-  ASSERT_TRUE(s.capture().ok);
-  s.setThetaSV(s.simulatorTruth()->thetaSVDeg);
+  ASSERT_TRUE(s.calibration().capture());
+  s.calibration().setThetaSV(s.source().simulatorTruth()->thetaSVDeg);
   s.setManualHead(true);
-  EXPECT_TRUE(s.manualHead());
-  s.turnHead(-30.0, 8.0);
-  stepTo(s, s.frameIndex() + 2);
-  const EulerZXY e = toEuler(*s.frameTruthR_VW());
-  EXPECT_NEAR(angleDiffDeg(e.azimuthDeg, s.thetaVW0Deg()), -30.0, 1e-9);
+  EXPECT_TRUE(s.source().manualHead());
+  s.source().turnHead(-30.0, 8.0);
+  stepTo(s, s.source().frameIndex() + 2);
+  const EulerZXY e = toEuler(*s.source().frameTruthR_VW());
+  EXPECT_NEAR(angleDiffDeg(e.azimuthDeg, s.calibration().thetaVW0Deg()), -30.0, 1e-9);
   EXPECT_NEAR(e.pitchDeg, 8.0, 1e-9);
-  EXPECT_LT(rotationAngleDeg(*s.calibratedR_VW(), *s.frameTruthR_VW()), 0.1);
+  EXPECT_LT(rotationAngleDeg(*s.calibration().calibratedR_VW(), *s.source().frameTruthR_VW()), 0.1);
 }
 
 TEST(AuthoringSession, AssistantFindsThetaSVFromVerticesClickedAtSeveralOrientations) {
   TempDir dir;
   test::useStateDir(dir);
   AuthoringSession s(pausedOptions());
-  s.open(test::copyDemoProject(dir, /*holdSec=*/3.0));
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir, /*holdSec=*/3.0)));
   stepTo(s, 10);
-  ASSERT_TRUE(s.capture().ok);  // theta_SV 0: off by the true mounting's azimuth
-  const double trueThetaSV = s.simulatorTruth()->thetaSVDeg;
+  ASSERT_TRUE(s.calibration().capture());  // theta_SV 0: off by the true mounting's azimuth
+  const double trueThetaSV = s.source().simulatorTruth()->thetaSVDeg;
   ASSERT_GT(std::abs(trueThetaSV), 0.5);
   const PinholeCamera camera(s.site().camera);
 
@@ -207,24 +213,27 @@ TEST(AuthoringSession, AssistantFindsThetaSVFromVerticesClickedAtSeveralOrientat
   int views = 0;
   for (int64_t frame = 150; frame < 150 + 30 * 90 && views < 40; frame += 30) {
     seekTo(s, frame);
-    const EulerZXY e = toEuler(*s.frameTruthR_VW());
+    const EulerZXY e = toEuler(*s.source().frameTruthR_VW());
     if (std::abs(e.pitchDeg) < 3.0) continue;  // level views do not show theta_SV
     int clicked = 0;
-    for (const WireframeVertex& v : s.vertices()) {
+    for (const WireframeVertex& v : s.wireframes().vertices()) {
       const Vec3 d = v.pointW - s.site().viewpointW;
-      const Projection drawn = camera.project(s.overlayR_VW() * d);
-      const Projection seen = camera.project(*s.frameTruthR_VW() * d);
+      const Projection drawn = camera.project(s.calibration().overlayR_VW() * d);
+      const Projection seen = camera.project(*s.source().frameTruthR_VW() * d);
       if (!drawn.inImage() || !seen.inImage()) continue;
-      if (!s.pickVertex(drawn.pixel, 0.5) || *s.pickedVertex() != v.pointId) continue;
-      ASSERT_TRUE(s.addObservation(seen.pixel));
+      if (!s.assistant().pickVertex(drawn.pixel, 0.5) || *s.assistant().pickedVertex() != v.pointId)
+        continue;
+      ASSERT_TRUE(s.assistant().addObservation(seen.pixel));
       ++clicked;
     }
     views += clicked > 0;
   }
   ASSERT_GE(views, 3);
-  ASSERT_GE(s.observations().size(), 6u);
+  ASSERT_GE(s.assistant().observations().size(), 6u);
 
-  const CalibrationFit& fit = s.fit(CalibrationRefinement::kFull);
+  const Status fitted = s.assistant().fit(CalibrationRefinement::kFull);
+  ASSERT_TRUE(fitted) << fitted.why();
+  const CalibrationFit& fit = *s.assistant().lastFit();
   ASSERT_TRUE(fit.ok) << fit.why;
   std::printf(
       "assistant: %d observations of %d points in %d views, rms %.2f -> %.2f px, theta_SV %.3f "
@@ -238,7 +247,7 @@ TEST(AuthoringSession, AssistantFindsThetaSVFromVerticesClickedAtSeveralOrientat
   const double error = std::abs(fit.calibration.thetaSVDeg - trueThetaSV);
   EXPECT_LT(error, 3.0 * fit.thetaSVStdDeg);
   EXPECT_LT(error, 0.25 * std::abs(trueThetaSV));
-  s.applyFit();
+  ASSERT_TRUE(s.assistant().applyFit());
   EXPECT_DOUBLE_EQ(s.site().calibration.thetaSVDeg, fit.calibration.thetaSVDeg);
   EXPECT_NEAR(s.site().calibration.thetaST0Deg(), fit.calibration.thetaST0Deg(), 1e-9);
   s.undo();  // one step
@@ -251,12 +260,14 @@ TEST(AuthoringSession, OpensABareSiteFileOnTheDefaultSimulator) {
   test::copyDemoProject(dir);
   AuthoringSessionOptions o = pausedOptions();
   AuthoringSession s(o);
-  s.open((dir / "site.json").string());
-  EXPECT_TRUE(s.projectPath().empty());
-  EXPECT_EQ(s.project().source.kind, SourceKind::kSimulator);
+  ASSERT_TRUE(s.open((dir / "site.json").string()));
+  EXPECT_TRUE(s.files().projectPath().empty());
+  EXPECT_EQ(s.files().project().source.kind, SourceKind::kSimulator);
   stepTo(s, 0);
-  EXPECT_EQ(s.frameImage().cols, s.site().camera.width);
-  EXPECT_THROW(s.open((dir / "missing.json").string()), SiteFileError);
+  EXPECT_EQ(s.source().frameImage().cols, s.site().camera.width);
+  const Status missing = s.open((dir / "missing.json").string());  // a SiteFileError
+  EXPECT_FALSE(missing);
+  EXPECT_NE(missing.why().find("missing.json"), std::string::npos) << missing.why();
   EXPECT_TRUE(s.isOpen());  // the open site stays
 }
 

@@ -1,0 +1,94 @@
+#include "core/authoring/assistant_observations.h"
+
+#include <cstdio>
+
+#include "core/util/clock.h"
+
+namespace vantage {
+
+AssistantObservations::AssistantObservations(SiteDocument& document, const SourceFeed& feed,
+                                             const SiteWireframes& wireframes,
+                                             const CalibrationWorkflow& calibration)
+    : document_(document), feed_(feed), wireframes_(wireframes), calibration_(calibration) {}
+
+void AssistantObservations::click(const Vec2& pixel, bool landmarkPoint) {
+  if (landmarkPoint) {
+    clearPickedVertex();  // a landmark, not a vertex
+  } else if (!pickedVertex_ && pickVertex(pixel)) {
+    return;
+  }
+  addObservation(pixel);  // without a sensor sample the click records nothing
+}
+
+bool AssistantObservations::pickVertex(const Vec2& pixel, double radiusPx) {
+  const Mat3 R_VW = calibration_.overlayR_VW();
+  double best = radiusPx;
+  std::optional<int> found;
+  for (const WireframeVertex& v : wireframes_.vertices()) {
+    const std::optional<Vec2> p = wireframes_.vertexPixel(v.pointId, R_VW);
+    if (!p) continue;
+    const double d = (*p - pixel).norm();
+    if (d < best) {
+      best = d;
+      found = v.pointId;
+    }
+  }
+  pickedVertex_ = found;
+  return found.has_value();
+}
+
+std::optional<Vec2> AssistantObservations::pickedVertexPixel() const {
+  if (!pickedVertex_) return std::nullopt;
+  return wireframes_.vertexPixel(*pickedVertex_, calibration_.overlayR_VW());
+}
+
+Status AssistantObservations::addObservation(const Vec2& pixel) {
+  const std::optional<Mat3> R_ST = feed_.sensorAtFrame();
+  if (!R_ST) return Failure{"no sensor sample at the shown frame"};
+  CalibrationObservation o;
+  o.R_ST = *R_ST;
+  o.pixel = pixel;
+  if (pickedVertex_) {
+    const WireframeVertex& v = wireframes_.vertices()[static_cast<size_t>(*pickedVertex_)];
+    o.pointId = v.pointId;
+    o.directionW = (v.pointW - document_.site().viewpointW).normalized();
+    pickedVertex_.reset();
+  } else {
+    o.pointId = landmarkPointId_;
+  }
+  observations_.push_back(o);
+  return Done{};
+}
+
+void AssistantObservations::removeLastObservation() {
+  if (!observations_.empty()) observations_.pop_back();
+}
+
+void AssistantObservations::clearObservations() {
+  observations_.clear();
+  lastFit_.reset();
+}
+
+Status AssistantObservations::fit(CalibrationRefinement refinement) {
+  const Site& site = document_.site();
+  lastFit_ = fitCalibration(site.camera, site.calibration, observations_, refinement);
+  if (!lastFit_->ok) return Failure{lastFit_->why.empty() ? "no fit" : lastFit_->why};
+  return Done{};
+}
+
+Status AssistantObservations::applyFit() {
+  if (!lastFit_ || !lastFit_->ok) return Failure{"no fit to apply"};
+  CalibrationInfo info = document_.site().calibrationInfo;
+  info.calibrated = true;
+  info.createdUtc = utcNow();
+  char method[200];
+  std::snprintf(method, sizeof method,
+                "calibration assistant: %d observations of %d points, rms %.2f -> %.2f px",
+                lastFit_->observations, lastFit_->points, lastFit_->rmsBeforePx,
+                lastFit_->rmsAfterPx);
+  info.method = method;
+  document_.execute(commands::setCalibration(lastFit_->calibration, info));
+  return Done{};
+}
+
+}  // namespace vantage

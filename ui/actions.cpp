@@ -1,0 +1,24 @@
+#include "ui/actions.h"
+
+namespace vantage::ui {
+
+void toggleVerification(AuthoringSession& session, ViewState& view) {
+  view.showVerification = !view.showVerification;
+  if (view.showVerification && session.isOpen() && !session.verification().running())
+    startVerification(session);
+}
+
+void startVerification(AuthoringSession& session) {
+  if (session.isOpen()) session.messages().check(session.verification().start(), "cannot verify");
+}
+
+void injectDrift(AuthoringSession& session, const ViewState& view) {
+  if (session.isOpen()) session.verification().injectDrift(view.injectDriftDeg);
+}
+
+void fitImage(ViewState& view) {
+  view.zoom = 1.0f;
+  view.panPx = ImVec2(0, 0);
+}
+
+}  // namespace vantage::ui

@@ -1,0 +1,23 @@
+// The user actions that need the view's state as well as the session, each defined once:
+// the menu, the key and the button call these. The others are the session's own actions
+// (session.trySave(), session.source().togglePlay(), session.landmarks().toggleMode()...).
+#pragma once
+
+#include "core/authoring/authoring_session.h"
+#include "ui/view_state.h"
+
+namespace vantage::ui {
+
+// V, View > Verification and the Verify / Hide verification / Back to landmarks buttons:
+// shows or hides the verification view; showing it starts the tracking when it does not
+// run yet.
+void toggleVerification(AuthoringSession& session, ViewState& view);
+// Start tracking / Restart with the site: (re)starts the tracking with the current site;
+// why it cannot becomes a message.
+void startVerification(AuthoringSession& session);
+// D and the Inject button: the view's amount of azimuth drift.
+void injectDrift(AuthoringSession& session, const ViewState& view);
+// 0 and View > Fit image.
+void fitImage(ViewState& view);
+
+}  // namespace vantage::ui
