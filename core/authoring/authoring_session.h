@@ -96,7 +96,6 @@ class AuthoringSession {
 
   // --- across opens
   UnsavedWorkGuard& unsavedWork() { return guard_; }
-  const UnsavedWorkGuard& unsavedWork() const { return guard_; }
   OperatorMessages& messages() { return messages_; }
   RecentFiles& recentFiles() { return recent_; }
 

@@ -62,7 +62,9 @@ class DocumentFiles {
   // one that could not be read ("" when none).
   const std::optional<RecoveredWork>& recovery() const { return recovery_; }
   const std::string& recoveryProblem() const { return recoveryProblem_; }
-  void restoreRecovery();  // an undoable replacement of the site
+  // An undoable replacement of the site (the session's restoreRecovery() also takes
+  // theta_VW^0 from it).
+  void restoreRecovery();
   void dismissRecovery();  // deletes the recovery file
   // The operator chose to lose the unsaved work: the recovery file goes too.
   void discardUnsavedWork();
