@@ -5,8 +5,15 @@ add_library(vantage_core STATIC
   util/atomic_file.h
   util/base64.cpp
   util/base64.h
+  util/bounded_file.cpp
+  util/bounded_file.h
+  util/bounded_json.cpp
+  util/bounded_json.h
   util/clock.cpp
   util/clock.h
+  util/confined_path.cpp
+  util/confined_path.h
+  util/json_pointer.h
   util/json_text.h
   util/message_text.h
   util/sha256.cpp
@@ -20,6 +27,7 @@ add_library(vantage_core STATIC
   math/error_stats.h
   math/rotation.cpp
   math/rotation.h
+  math/timed_interpolation.h
   sensor/camera.cpp
   sensor/camera.h
   sensor/panorama.cpp
@@ -73,10 +81,14 @@ add_library(vantage_core STATIC
   calibration/calibration_correspondences.h
   calibration/landmark_registration.cpp
   calibration/landmark_registration.h
+  replay/check_points.cpp
+  replay/check_points.h
   replay/live_verification.cpp
   replay/live_verification.h
   replay/replay.cpp
   replay/replay.h
+  replay/replay_frame.cpp
+  replay/replay_frame.h
   authoring/action_result.h
   authoring/assistant_observations.cpp
   authoring/assistant_observations.h

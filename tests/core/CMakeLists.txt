@@ -9,6 +9,9 @@ set(VANTAGE_CORE_LAYERS util math sensor vision runtime io sim site calibration 
 vantage_add_test(core/util encoding util/encoding_test.cpp)
 vantage_add_test(core/util atomic_file util/atomic_file_test.cpp)
 vantage_add_test(core/util svg_plot util/svg_plot_test.cpp)
+vantage_add_test(core/util bounded_file util/bounded_file_test.cpp)
+vantage_add_test(core/util bounded_json util/bounded_json_test.cpp)
+vantage_add_test(core/util confined_path util/confined_path_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
 # its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
 set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
@@ -17,6 +20,8 @@ set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
 # math/
 vantage_add_test(core/math rotation math/rotation_test.cpp)
 vantage_add_test(core/math error_stats math/error_stats_test.cpp)
+vantage_add_test(core/math direction math/direction_test.cpp)
+vantage_add_test(core/math timed_interpolation math/timed_interpolation_test.cpp)
 
 # sensor/
 vantage_add_test(core/sensor camera sensor/camera_test.cpp)
@@ -63,6 +68,9 @@ vantage_add_test(core/calibration landmark_registration calibration/landmark_reg
 
 # replay/
 vantage_add_test(core/replay replay replay/replay_test.cpp)
+vantage_add_test(core/replay check_points replay/check_points_test.cpp)
+vantage_add_test(core/replay replay_frame replay/replay_frame_test.cpp)
+vantage_add_test(core/replay live_verification replay/live_verification_test.cpp)
 
 # authoring/
 vantage_add_test(core/authoring project_file authoring/project_file_test.cpp)
