@@ -1,10 +1,10 @@
 #include "core/authoring/document_files.h"
 
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/site/site_file.h"
+#include "core/util/bounded_file.h"
 
 namespace vantage {
 
@@ -13,12 +13,16 @@ namespace fs = std::filesystem;
 namespace {
 
 // A project file says so in its "format"; anything else is read as a site file (whose
-// loader then names what is wrong with it).
+// loader then names what is wrong with it). Project files are small: a larger file, or one
+// that is not a regular file, is not one.
 bool looksLikeProject(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string text(1 << 20, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<size_t>(in.gcount()));
+  constexpr size_t kLargestProjectBytes = 1 << 20;
+  std::string text;
+  try {
+    text = readFileBounded(path, kLargestProjectBytes);
+  } catch (const FileReadError&) {
+    return false;
+  }
   const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
   return doc.is_object() && doc.contains("format") && doc["format"] == "vantage-project";
 }
