@@ -2,6 +2,8 @@
 
 #include "core/io/live_source.h"
 #include "core/io/recording.h"
+#include "core/replay/replay.h"
+#include "core/util/message_text.h"
 
 namespace vantage {
 
@@ -29,9 +31,17 @@ std::unique_ptr<Source> openProjectSource(const SourceSettings& settings,
       o.headPose = std::move(headPose);
       return std::make_unique<Simulator>(o);
     }
-    case SourceKind::kRecording:
-      return makeRecordingSource(
-          Recording::open(resolveProjectPath(projectPath, settings.recordingPath)));
+    case SourceKind::kRecording: {
+      const std::string dir = resolveProjectPath(projectPath, settings.recordingPath);
+      Recording recording = Recording::open(dir);
+      // Landmarks captured from frames of another camera would be saved with wrong
+      // directions: refused as vantage-track refuses them.
+      if (std::string m = cameraMismatch(site.camera, inQuotes(site.name), recording.meta().camera,
+                                         "recording " + dir);
+          !m.empty())
+        throw SourceMismatchError(m);
+      return makeRecordingSource(std::move(recording));
+    }
     case SourceKind::kLive: {
       LiveSourceOptions live = settings.live;
       live.intrinsics = site.camera;

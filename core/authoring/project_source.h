@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "core/authoring/project_file.h"
@@ -18,8 +19,16 @@ namespace vantage {
 SimulatorOptions simulatorOptionsFor(const SimulatorSettings& settings,
                                      const std::string& projectPath, const Site& site);
 
+// A recording whose camera is not the site's (size, focal lengths, principal point or
+// distortion); what() gives both.
+class SourceMismatchError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // The source of `settings` (simulator options as above; a recording path relative to the
-// project; live input with the site's camera). Throws the source's typed error.
+// project, refused with SourceMismatchError when its camera is not the site's; live input
+// with the site's camera, whose frames must have its size). Throws the source's typed error.
 std::unique_ptr<Source> openProjectSource(const SourceSettings& settings,
                                           const std::string& projectPath, const Site& site,
                                           std::shared_ptr<const HeadPoseProvider> headPose = {});

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/io/recording.h"
 #include "core/site/site_file.h"
 #include "tests/core/recording_fixture.h"
 
@@ -63,6 +64,37 @@ TEST(ProjectSource, BadHeadSettingsNameTheirPointer) {
     EXPECT_NE(what.find("/source/simulator/manual_head"), std::string::npos) << what;
     EXPECT_NE(what.find("/source/simulator/tilt_error_deg"), std::string::npos) << what;
   }
+}
+
+// A 320x240 recording on a 640x480 site would give landmarks directions ~8 deg off: the
+// tool's recording source refuses it, naming both cameras, as vantage-track does.
+TEST(ProjectSource, ARecordingOfAnotherCameraIsRefused) {
+  test::TempDir dir;
+  RecordingMeta meta;
+  meta.camera = CameraIntrinsics::fromFov(320, 240, 51.0);
+  meta.source = "test";
+  {
+    RecordingWriter writer((dir / "rec").string(), meta);
+    writer.addSensor({0, Quat::Identity()});
+    writer.addFrame(0, cv::Mat(240, 320, CV_8UC1, cv::Scalar(90)));
+    writer.finish();
+  }
+  SourceSettings settings;
+  settings.kind = SourceKind::kRecording;
+  settings.recordingPath = "rec";
+  const std::string project = (dir / "project.json").string();
+  Site site;
+  site.camera = CameraIntrinsics::paperCamera();
+  try {
+    openProjectSource(settings, project, site);
+    FAIL() << "opened";
+  } catch (const SourceMismatchError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera mismatch: site"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("640x480"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("320x240"), std::string::npos) << e.what();
+  }
+  site.camera = meta.camera;
+  EXPECT_NE(openProjectSource(settings, project, site), nullptr);
 }
 
 }  // namespace
