@@ -8,11 +8,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <deque>
@@ -20,6 +22,8 @@
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <opencv2/videoio/registry.hpp>
+#include <set>
 #include <thread>
 
 #include "core/util/message_text.h"
@@ -65,6 +69,12 @@ std::string endpointText(const sockaddr_in& a) {
   char host[INET_ADDRSTRLEN] = "?";
   ::inet_ntop(AF_INET, &a.sin_addr, host, sizeof host);
   return std::string(host) + ":" + std::to_string(ntohs(a.sin_port));
+}
+
+std::string secondsText(int64_t ns) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.1f s", static_cast<double>(ns) * 1e-9);
+  return text;
 }
 
 std::string sizeText(int width, int height) {
@@ -142,19 +152,22 @@ struct UdpSensorReceiver::Impl {
   int port = 0;
   std::atomic<int64_t> received{0};
   std::atomic<int64_t> malformed{0};
+  std::atomic<int64_t> outOfOrder{0};
+  std::atomic<int64_t> ahead{0};
   mutable std::mutex problemMutex;
   std::string lastProblem;
   bool haveNewest = false;
   int64_t newestTNs = 0;
   std::vector<char> buffer = std::vector<char>(65536);  // the largest UDP payload fits
 
-  void drop(std::string problem) {
-    ++malformed;
+  void drop(std::atomic<int64_t>& counter, std::string problem) {
+    ++counter;
     std::lock_guard<std::mutex> lock(problemMutex);
     lastProblem = std::move(problem);
   }
 
-  void takeDatagram(std::string_view data, const std::string& from,
+  // nowNs: the stream clock when the datagram was taken.
+  void takeDatagram(std::string_view data, const std::string& from, int64_t nowNs,
                     std::vector<SensorSample>& out) {
     size_t lineNo = 0;
     size_t start = 0;
@@ -169,10 +182,18 @@ struct UdpSensorReceiver::Impl {
       std::string why;
       const std::optional<SensorSample> sample = parseSensorLine(line, &why);
       if (!sample) {
-        drop(where + why);
+        drop(malformed, where + why);
+      } else if (sample->tNs > nowNs && sample->tNs - nowNs > kSensorMaxAheadNs) {
+        // Taken as the newest, it would make every sample of the next (tNs - now) "out of
+        // order": a sender's clock far ahead, or a forged stamp.
+        drop(ahead, where + "t_ns " + std::to_string(sample->tNs) + " is " +
+                        secondsText(sample->tNs - nowNs) + " ahead of the local clock (at most " +
+                        secondsText(kSensorMaxAheadNs) +
+                        "; is the sender's clock synchronised?), dropped");
       } else if (haveNewest && sample->tNs <= newestTNs) {
-        drop(where + "t_ns " + std::to_string(sample->tNs) + " is not after the newest sample's " +
-             std::to_string(newestTNs) + " (out of order, dropped)");
+        drop(outOfOrder, where + "t_ns " + std::to_string(sample->tNs) +
+                             " is not after the newest sample's " + std::to_string(newestTNs) +
+                             " (out of order, dropped)");
       } else {
         haveNewest = true;
         newestTNs = sample->tNs;
@@ -239,7 +260,7 @@ std::vector<SensorSample> UdpSensorReceiver::poll() {
       break;
     }
     impl_->takeDatagram(std::string_view(buffer.data(), static_cast<size_t>(n)), endpointText(from),
-                        out);
+                        sensorStreamClockNs(), out);
   }
   return out;
 }
@@ -247,6 +268,8 @@ std::vector<SensorSample> UdpSensorReceiver::poll() {
 int UdpSensorReceiver::port() const { return impl_->port; }
 int64_t UdpSensorReceiver::received() const { return impl_->received; }
 int64_t UdpSensorReceiver::malformed() const { return impl_->malformed; }
+int64_t UdpSensorReceiver::outOfOrder() const { return impl_->outOfOrder; }
+int64_t UdpSensorReceiver::ahead() const { return impl_->ahead; }
 std::string UdpSensorReceiver::lastProblem() const {
   std::lock_guard<std::mutex> lock(impl_->problemMutex);
   return impl_->lastProblem;
@@ -262,10 +285,144 @@ bool isDeviceIndex(const std::string& camera) {
          std::all_of(camera.begin(), camera.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-bool isRegularFile(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+// N of a canonical path "/dev/videoN"; -1 for any other path.
+int videoDeviceNumber(const std::string& path) {
+  const std::string prefix = "/dev/video";
+  if (path.compare(0, prefix.size(), prefix) != 0) return -1;
+  const std::string digits = path.substr(prefix.size());
+  return isDeviceIndex(digits) ? std::stoi(digits) : -1;
 }
+
+bool hasControlCharacter(const std::string& s) {
+  return std::any_of(s.begin(), s.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u < 0x20 || u == 0x7f;
+  });
+}
+
+// A scheme such as "rtsp:" or "file:" at the start (two characters at least, so that a
+// Windows drive letter is not one), or "://" anywhere.
+bool looksLikeUrl(const std::string& s) {
+  if (s.find("://") != std::string::npos) return true;
+  size_t i = 0;
+  while (i < s.size() && (std::isalnum(static_cast<unsigned char>(s[i])) || s[i] == '+' ||
+                          s[i] == '-' || s[i] == '.'))
+    ++i;
+  return i >= 2 && i < s.size() && s[i] == ':' && std::isalpha(static_cast<unsigned char>(s[0]));
+}
+
+const char* fileTypeText(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  return "not a regular file";
+}
+
+std::mutex& allowedCamerasMutex() {
+  static std::mutex m;
+  return m;
+}
+std::set<std::string>& allowedCameras() {
+  static std::set<std::string> s;
+  return s;
+}
+bool isCameraAllowed(const std::string& camera) {
+  std::lock_guard<std::mutex> lock(allowedCamerasMutex());
+  return allowedCameras().count(camera) > 0;
+}
+
+const char* backendText(int backend) {
+  switch (backend) {
+    case cv::CAP_V4L2:
+      return "V4L2";
+    case cv::CAP_FFMPEG:
+      return "FFmpeg";
+    case cv::CAP_GSTREAMER:
+      return "GStreamer";
+    default:
+      return "?";
+  }
+}
+
+}  // namespace
+
+void allowCameraPipeline(const std::string& camera) {
+  std::lock_guard<std::mutex> lock(allowedCamerasMutex());
+  allowedCameras().insert(camera);
+}
+
+LiveCamera resolveLiveCamera(const std::string& camera, bool allowPipeline) {
+  LiveCamera c;
+  if (isDeviceIndex(camera)) {
+    c.kind = LiveCamera::Kind::kDevice;
+    c.deviceIndex = std::stoi(camera);
+    c.backend = cv::CAP_V4L2;
+    c.name = "camera device " + camera + " (/dev/video" + std::to_string(c.deviceIndex) + ")";
+    return c;
+  }
+  c.name = "camera " + inQuotes(camera);
+  if (camera.empty()) throw LiveSourceError("camera: empty (expected a device index, e.g. \"0\")");
+  if (hasControlCharacter(camera)) {
+    throw LiveSourceError("cannot open " + c.name + ": it contains a control character");
+  }
+  struct stat st {};
+  if (::stat(camera.c_str(), &st) == 0) {
+    c.name = "camera '" + camera + "'";  // a path that exists: named in full
+    char* resolved = ::realpath(camera.c_str(), nullptr);
+    if (!resolved) {
+      throw LiveSourceError("cannot open " + c.name + ": " + std::strerror(errno));
+    }
+    const std::string canonical = resolved;
+    std::free(resolved);
+    const int device = videoDeviceNumber(canonical);
+    if (S_ISCHR(st.st_mode) && device >= 0) {
+      c.kind = LiveCamera::Kind::kDevice;
+      c.deviceIndex = device;
+      c.backend = cv::CAP_V4L2;
+      c.name += " (" + canonical + ")";
+      return c;
+    }
+    if (S_ISREG(st.st_mode)) {
+      // Absolute, so FFmpeg takes it as a file, never as "concat:", "http:" or the like.
+      c.kind = LiveCamera::Kind::kFile;
+      c.target = canonical;
+      c.backend = cv::CAP_FFMPEG;
+      return c;
+    }
+    throw LiveSourceError("cannot open " + c.name + ": it is " + fileTypeText(st.st_mode) +
+                          ", not a video file or a V4L2 device /dev/videoN");
+  }
+  const int statError = errno;
+  const bool pipeline = camera.find('!') != std::string::npos;
+  const bool url = !pipeline && looksLikeUrl(camera);
+  if (pipeline || url) {
+    if (allowPipeline || isCameraAllowed(camera)) {
+      c.kind = pipeline ? LiveCamera::Kind::kPipeline : LiveCamera::Kind::kUrl;
+      c.target = camera;
+      c.backend = pipeline ? cv::CAP_GSTREAMER : cv::CAP_FFMPEG;
+      return c;
+    }
+    throw LiveSourceError(
+        "refused to open " + c.name + ": it looks like " +
+        (pipeline ? "a GStreamer pipeline, which can run any element (write files, send data)"
+                  : "a URL, which opens a network connection or a protocol of FFmpeg's") +
+        ". A camera is a device index (\"0\"), a device /dev/videoN or a video file; a "
+        "pipeline or URL opens only when the operator allows it (vantage "
+        "--allow-camera-pipeline STRING), never from a project file alone");
+  }
+  if (statError == ENOENT || statError == ENOTDIR) {
+    throw LiveSourceError("cannot open " + c.name + ": no such file");
+  }
+  throw LiveSourceError("cannot open " + c.name + ": " + std::strerror(statError));
+}
+
+namespace {
+
+class LiveSource;
+std::mutex gActiveMutex;
+const LiveSource* gActive = nullptr;  // the newest open one, under gActiveMutex
 
 class LiveSource : public Source {
  public:
@@ -276,29 +433,28 @@ class LiveSource : public Source {
       throw LiveSourceError("live source: the camera intrinsics have no size (" +
                             sizeText(k.width, k.height) + ")");
     }
-    const bool device = isDeviceIndex(options_.camera);
-    isFile_ = !device && isRegularFile(options_.camera);
-    name_ = device ? "camera device " + options_.camera + " (/dev/video" + options_.camera + ")"
-                   : "camera '" + options_.camera + "'";
-    isDevice_ = device;
-    // Not a device, URL or GStreamer pipeline, and no file by that name.
-    const bool url = options_.camera.find("://") != std::string::npos;
-    const bool pipeline = options_.camera.find('!') != std::string::npos;
-    if (!device && !url && !pipeline && !isFile_) {
-      throw LiveSourceError("cannot open " + name_ + ": no such file");
+    const LiveCamera cam = resolveLiveCamera(options_.camera, options_.allowPipeline);
+    name_ = cam.name;
+    isDevice_ = cam.kind == LiveCamera::Kind::kDevice;
+    isFile_ = cam.kind == LiveCamera::Kind::kFile;
+    if (!cv::videoio_registry::hasBackend(static_cast<cv::VideoCaptureAPIs>(cam.backend))) {
+      throw LiveSourceError("cannot open " + name_ + ": this OpenCV has no " +
+                            backendText(cam.backend) + " backend");
     }
     try {
-      if (device) {
-        capture_.open(std::stoi(options_.camera), cv::CAP_ANY);
+      if (isDevice_) {
+        capture_.open(cam.deviceIndex, cam.backend);
       } else {
-        capture_.open(options_.camera, cv::CAP_ANY);
+        capture_.open(cam.target, cam.backend);
       }
     } catch (const cv::Exception& e) {
       throw LiveSourceError("cannot open " + name_ + ": " + e.what());
     }
     if (!capture_.isOpened()) {
-      const std::string why =
-          device ? "no such device, or it is busy" : "not a video or stream OpenCV can read";
+      const std::string why = isDevice_ ? "no such device, or it is busy"
+                              : isFile_ ? "not a video file OpenCV's FFmpeg backend can read"
+                                        : std::string("not a stream OpenCV's ") +
+                                              backendText(cam.backend) + " backend can open";
       throw LiveSourceError("cannot open " + name_ + ": " + why);
     }
     const double fps = capture_.get(cv::CAP_PROP_FPS);
@@ -307,6 +463,13 @@ class LiveSource : public Source {
     cv::Mat first;
     if (!readGrey(first)) throw LiveSourceError(name_ + " opened but gave no frame");
     if (isFile_) pendingFirst_ = first;  // a live camera's first frame is stale by next()
+    std::lock_guard<std::mutex> lock(gActiveMutex);
+    gActive = this;
+  }
+
+  ~LiveSource() override {
+    std::lock_guard<std::mutex> lock(gActiveMutex);
+    if (gActive == this) gActive = nullptr;
   }
 
   const CameraIntrinsics& camera() const override { return options_.intrinsics; }
@@ -356,6 +519,8 @@ class LiveSource : public Source {
     s.frames = frames_;
     s.sensorReceived = receiver_.received();
     s.sensorMalformed = receiver_.malformed();
+    s.sensorOutOfOrder = receiver_.outOfOrder();
+    s.sensorAhead = receiver_.ahead();
     s.lastSensorProblem = receiver_.lastProblem();
     return s;
   }
@@ -421,6 +586,12 @@ std::optional<LiveSourceStatus> liveSourceStatus(const Source& source) {
   const auto* live = dynamic_cast<const LiveSource*>(&source);
   if (!live) return std::nullopt;
   return live->status();
+}
+
+std::optional<LiveSourceStatus> activeLiveSourceStatus() {
+  std::lock_guard<std::mutex> lock(gActiveMutex);
+  if (!gActive) return std::nullopt;
+  return gActive->status();
 }
 
 }  // namespace vantage

@@ -34,8 +34,14 @@ std::string formatSensorLine(const SensorSample& sample);
 // are stamped with it, and senders must stamp samples with it too.
 int64_t sensorStreamClockNs();
 
+// How far ahead of the local stream clock a sample may be stamped (a sender's clock offset
+// on a synchronised network is far below this); a sample further ahead is dropped, never
+// taken as the newest, so that one bad stamp cannot make every later sample out of order.
+inline constexpr int64_t kSensorMaxAheadNs = 1'000'000'000;
+
 // Receives the sensor stream on a UDP port: one or more lines per datagram. Binds to
-// loopback unless another address is given. Malformed lines are counted and dropped.
+// loopback unless another address is given. Malformed lines, and samples out of order or
+// stamped too far ahead of the local clock, are counted and dropped.
 class UdpSensorReceiver {
  public:
   // port 0 picks a free port (see port()). Throws LiveSourceError when binding fails.
@@ -45,11 +51,14 @@ class UdpSensorReceiver {
   UdpSensorReceiver& operator=(const UdpSensorReceiver&) = delete;
 
   // Never blocks: the well-formed samples received since the last call, in time order
-  // (samples older than the newest one already returned are dropped and counted).
+  // (samples not after the newest one already returned, and samples stamped more than
+  // kSensorMaxAheadNs after sensorStreamClockNs() on arrival, are dropped and counted).
   std::vector<SensorSample> poll();
   int port() const;
-  int64_t received() const;         // well-formed samples
-  int64_t malformed() const;        // lines dropped as malformed or out of order
+  int64_t received() const;         // samples taken
+  int64_t malformed() const;        // lines that are not a sample (parseSensorLine refused them)
+  int64_t outOfOrder() const;       // samples not after the newest taken (late or repeated)
+  int64_t ahead() const;            // samples stamped more than kSensorMaxAheadNs in the future
   std::string lastProblem() const;  // the newest reason a line was dropped, "" when none
 
  private:
@@ -58,14 +67,48 @@ class UdpSensorReceiver {
 };
 
 struct LiveSourceOptions {
-  std::string camera = "0";  // a device index ("0") or a path/URL VideoCapture opens
+  // A device index ("0"), a V4L2 device path ("/dev/video0") or a regular video file; a
+  // GStreamer pipeline or URL only with allowPipeline (see resolveLiveCamera).
+  std::string camera = "0";
   CameraIntrinsics intrinsics = CameraIntrinsics::paperCamera();  // frames must match its size
   int udpPort = 5555;
   std::string bindAddress = "127.0.0.1";
+  // The operator's opt-in to open `camera` as a GStreamer pipeline or URL, which can run
+  // any GStreamer element (write files, open network connections). Set from a command-line
+  // flag or an explicit confirmation only: the project reader never sets it and the writer
+  // never stores it, so opening a shared project cannot run a pipeline.
+  bool allowPipeline = false;
 };
 
-// Opens the camera and the sensor port. The source is unbounded (frameCount() == -1);
-// next() blocks until the camera's next frame. Throws LiveSourceError.
+// How a live camera string is opened. The backend is always named: OpenCV's automatic
+// choice would hand any string GStreamer accepts to gst_parse_launch.
+struct LiveCamera {
+  enum class Kind { kDevice, kFile, kPipeline, kUrl };
+  Kind kind = Kind::kDevice;
+  int deviceIndex = -1;  // kDevice: /dev/video<deviceIndex>, opened with cv::CAP_V4L2
+  std::string target;    // kFile: the canonical absolute path (cv::CAP_FFMPEG); kPipeline
+                         // (cv::CAP_GSTREAMER), kUrl (cv::CAP_FFMPEG): the string as given
+  int backend = 0;       // the cv::VideoCaptureAPIs value to open with
+  std::string name;      // for messages: "camera device 0 (/dev/video0)", "camera '...'"
+};
+
+// Classifies a live camera string against an allow-list: all digits (a device index), a
+// path that resolves to a character device /dev/videoN, or the path of an existing regular
+// file (symlinks resolved; FFmpeg gets the absolute path, so no protocol prefix applies).
+// Anything else (a GStreamer pipeline, a URL, a FIFO, a directory, a control character) is
+// refused with a LiveSourceError naming the string and why, unless allowPipeline is set
+// or the string was allowed with allowCameraPipeline(); then a string with '!' is a
+// GStreamer pipeline and any other string a URL for FFmpeg.
+LiveCamera resolveLiveCamera(const std::string& camera, bool allowPipeline);
+
+// The operator's opt-in for one exact camera string, for the rest of the process (the
+// authoring tool's --allow-camera-pipeline): openLiveSource then opens that string as if
+// allowPipeline were set. Other strings stay refused, so a project opened later that names
+// a different pipeline is still refused.
+void allowCameraPipeline(const std::string& camera);
+
+// Opens the camera (resolveLiveCamera) and the sensor port. The source is unbounded
+// (frameCount() == -1); next() blocks until the camera's next frame. Throws LiveSourceError.
 std::unique_ptr<Source> openLiveSource(const LiveSourceOptions& options);
 
 // What a live source has taken in so far, for display; safe to ask from any thread.
@@ -73,10 +116,16 @@ struct LiveSourceStatus {
   int udpPort = 0;  // the port bound (the free one picked when the options said 0)
   int64_t frames = 0;
   int64_t sensorReceived = 0;
-  int64_t sensorMalformed = 0;  // malformed or out-of-order lines
+  int64_t sensorMalformed = 0;   // lines that are not a sample
+  int64_t sensorOutOfOrder = 0;  // samples dropped as not after the newest one
+  int64_t sensorAhead = 0;       // samples dropped as stamped too far in the future
   std::string lastSensorProblem;
 };
 // nullopt when the source is not one openLiveSource made.
 std::optional<LiveSourceStatus> liveSourceStatus(const Source& source);
+// The status of the live source opened most recently in this process while it is open,
+// for a view that cannot reach the source (it runs inside a SourceRunner); nullopt when
+// none is open.
+std::optional<LiveSourceStatus> activeLiveSourceStatus();
 
 }  // namespace vantage

@@ -145,6 +145,35 @@ TEST(ProjectFile, AcceptsADeviceIndexWrittenAsANumber) {
   EXPECT_EQ(parseProject(doc.dump()).source.live.camera, "2");
 }
 
+// A shared project that names a GStreamer pipeline as its camera (and claims an opt-in):
+// it loads, keeps the string, and opening its live source runs nothing.
+TEST(ProjectFile, APipelineCameraInAProjectIsNeverOpened) {
+  TempDir tmp;
+  const std::string target = (tmp / "written-by-the-pipeline.bin").string();
+  json doc = minimalDocument();
+  doc["source"]["kind"] = "live";
+  doc["source"]["live"] = {
+      {"camera",
+       "videotestsrc num-buffers=30 ! video/x-raw,width=640,height=480 ! tee name=t ! "
+       "queue ! filesink location=" +
+           target + " t. ! queue ! videoconvert ! appsink"},
+      {"udp_port", 0},
+      {"allow_pipeline", true},
+      {"allowPipeline", true}};
+  writeText(tmp / "project.json", doc.dump());
+  Project p = loadProject((tmp / "project.json").string());
+  EXPECT_THAT(p.source.live.camera, HasSubstr("filesink location=" + target));
+  EXPECT_FALSE(p.source.live.allowPipeline);  // only the operator sets it
+  EXPECT_THAT(serializeProject(p), Not(HasSubstr("allow")));
+  try {
+    openLiveSource(p.source.live);
+    FAIL() << "opened";
+  } catch (const LiveSourceError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("looks like a GStreamer pipeline"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(target));
+}
+
 TEST(ProjectFile, MalformedDocumentsNameThePointer) {
   struct Case {
     const char* what;

@@ -5,13 +5,16 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <opencv2/videoio/registry.hpp>
 #include <string>
 #include <thread>
 #include <vector>
@@ -21,6 +24,7 @@
 namespace vantage {
 namespace {
 
+namespace fs = std::filesystem;
 using test::TempDir;
 using ::testing::HasSubstr;
 
@@ -140,9 +144,10 @@ class UdpSender {
 // generous while (the datagrams are on loopback, so this is normally the first poll).
 std::vector<SensorSample> pollUntil(UdpSensorReceiver& rx, int64_t lines) {
   std::vector<SensorSample> out;
-  for (int i = 0; i < 5000 && rx.received() + rx.malformed() < lines; ++i) {
+  auto taken = [&rx] { return rx.received() + rx.malformed() + rx.outOfOrder() + rx.ahead(); };
+  for (int i = 0; i < 5000 && taken() < lines; ++i) {
     for (const SensorSample& s : rx.poll()) out.push_back(s);
-    if (rx.received() + rx.malformed() < lines) {
+    if (taken() < lines) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   }
@@ -173,13 +178,14 @@ TEST(UdpSensorReceiver, CountsSamplesMalformedAndOutOfOrderLines) {
   got = pollUntil(rx, 5);
   EXPECT_TRUE(got.empty());
   EXPECT_EQ(rx.received(), 3);
-  EXPECT_EQ(rx.malformed(), 2);
+  EXPECT_EQ(rx.malformed(), 1);
+  EXPECT_EQ(rx.outOfOrder(), 1);
   EXPECT_EQ(rx.lastProblem(), from +
                                   ", line 1: t_ns 350 is not after the newest sample's 400 "
                                   "(out of order, dropped)");
   tx.send("400 1 0 0 0\r\n");  // the same time again is not after it either
   got = pollUntil(rx, 6);
-  EXPECT_EQ(rx.malformed(), 3);
+  EXPECT_EQ(rx.outOfOrder(), 2);
 
   // Datagrams one line each, then garbage.
   tx.send("500 0 1 0 0\n");
@@ -187,13 +193,74 @@ TEST(UdpSensorReceiver, CountsSamplesMalformedAndOutOfOrderLines) {
   tx.send("garbage");
   got = pollUntil(rx, 9);
   EXPECT_EQ(rx.received(), 5);
-  EXPECT_EQ(rx.malformed(), 4);
+  EXPECT_EQ(rx.malformed(), 2);
+  EXPECT_EQ(rx.outOfOrder(), 2);
+  EXPECT_EQ(rx.ahead(), 0);
   EXPECT_EQ(rx.lastProblem(), from + ", line 1: expected 5 fields \"t_ns qw qx qy qz\", got 1");
   ASSERT_EQ(got.size(), 2u);
   EXPECT_EQ(got[0].tNs, 500);
   EXPECT_EQ(got[0].R_ST.x(), 1.0);
   EXPECT_EQ(got[1].tNs, 600);
   EXPECT_EQ(got[1].R_ST.z(), 1.0);
+}
+
+// A line for a sample at tNs (identity orientation).
+std::string lineAt(int64_t tNs) {
+  SensorSample s;
+  s.tNs = tNs;
+  return formatSensorLine(s) + "\n";
+}
+
+TEST(UdpSensorReceiver, APoisonedStampIsDroppedAndCountedNotAdopted) {
+  UdpSensorReceiver rx(0);
+  UdpSender tx(rx.port());
+  const std::string from = "from 127.0.0.1:" + std::to_string(tx.ownPort());
+  // The largest stamp there is; taken as the newest, it would make every later sample
+  // "out of order" for good.
+  tx.send("9223372036854775807 1 0 0 0\n");
+  std::vector<SensorSample> got = pollUntil(rx, 1);
+  EXPECT_TRUE(got.empty());
+  EXPECT_EQ(rx.ahead(), 1);
+  EXPECT_EQ(rx.received(), 0);
+  EXPECT_THAT(rx.lastProblem(), HasSubstr(from + ", line 1: t_ns 9223372036854775807 is "));
+  EXPECT_THAT(rx.lastProblem(),
+              HasSubstr(" s ahead of the local clock (at most 1.0 s; is the sender's clock "
+                        "synchronised?), dropped"));
+
+  // A sender whose clock is an hour ahead, in a datagram with samples on time.
+  const int64_t now = sensorStreamClockNs();
+  tx.send(lineAt(now + 3600'000'000'000) + lineAt(now) + lineAt(now + 1'000'000));
+  for (int i = 2; i <= 5; ++i) tx.send(lineAt(now + i * 1'000'000));
+  got = pollUntil(rx, 8);
+  EXPECT_EQ(rx.ahead(), 2);
+  EXPECT_EQ(rx.outOfOrder(), 0);
+  EXPECT_EQ(rx.malformed(), 0);
+  EXPECT_EQ(rx.received(), 6);
+  ASSERT_EQ(got.size(), 6u);
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].tNs, now + int64_t(i) * 1'000'000);
+  EXPECT_THAT(rx.lastProblem(), HasSubstr("line 1: t_ns " + std::to_string(now + 3600'000'000'000) +
+                                          " is 3600.0 s ahead of the local clock"));
+}
+
+TEST(UdpSensorReceiver, AStampWithinTheBoundDelaysLaterSamplesOnlyUntilItsTime) {
+  UdpSensorReceiver rx(0);
+  UdpSender tx(rx.port());
+  const int64_t now = sensorStreamClockNs();
+  constexpr int64_t kAheadNs = 150'000'000;  // a sender 0.15 s ahead: within the bound
+  tx.send(lineAt(now + kAheadNs));
+  tx.send(lineAt(now + 1000));  // before it: out of order
+  std::vector<SensorSample> got = pollUntil(rx, 2);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].tNs, now + kAheadNs);
+  EXPECT_EQ(rx.outOfOrder(), 1);
+  std::this_thread::sleep_for(std::chrono::nanoseconds(kAheadNs + 50'000'000));
+  const int64_t later = sensorStreamClockNs();
+  tx.send(lineAt(later));
+  got = pollUntil(rx, 3);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].tNs, later);
+  EXPECT_EQ(rx.received(), 2);
+  EXPECT_EQ(rx.ahead(), 0);
 }
 
 TEST(UdpSensorReceiver, BindProblemsNameTheAddress) {
@@ -345,6 +412,223 @@ TEST(LiveSource, AMissingCameraIsNamed) {
   } catch (const LiveSourceError& e) {
     EXPECT_STREQ(e.what(), "cannot open camera '/nonexistent/camera.avi': no such file");
   }
+}
+
+// Plays a video through a live source while a sensor sends a poisoned stamp first and
+// then samples on time: the frames get the samples, the status counts the drop.
+TEST(LiveSource, APoisonedSensorStampIsCountedAndTheStreamGoesOn) {
+  TempDir tmp;
+  const std::string video = (tmp / "camera.avi").string();
+  writeVideo(video, 640, 480, 12);
+  LiveSourceOptions options;
+  options.camera = video;
+  options.udpPort = 0;
+  EXPECT_FALSE(activeLiveSourceStatus());
+  std::unique_ptr<Source> source = openLiveSource(options);
+  const std::optional<LiveSourceStatus> active = activeLiveSourceStatus();
+  ASSERT_TRUE(active);  // what the Source panel shows
+  const int port = active->udpPort;
+  EXPECT_EQ(port, liveSourceStatus(*source)->udpPort);
+
+  std::atomic<bool> stop{false};
+  std::thread sender([&] {
+    UdpSender tx(port);
+    tx.send("9223372036854775807 1 0 0 0\n");
+    while (!stop) {
+      tx.send(lineAt(sensorStreamClockNs()));
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  int64_t samples = 0;
+  SourceStep step;
+  while (source->next(step)) samples += static_cast<int64_t>(step.sensor.size());
+  stop = true;
+  sender.join();
+  EXPECT_GT(samples, 20);
+  const LiveSourceStatus end = *activeLiveSourceStatus();
+  EXPECT_EQ(end.sensorAhead, 1);
+  EXPECT_EQ(end.sensorOutOfOrder, 0);
+  EXPECT_EQ(end.sensorMalformed, 0);
+  EXPECT_GE(end.sensorReceived, samples);
+  EXPECT_THAT(end.lastSensorProblem, HasSubstr("ahead of the local clock"));
+  source.reset();
+  EXPECT_FALSE(activeLiveSourceStatus());
+}
+
+// A loopback TCP port that counts the connections made to it (what tcpclientsink would do).
+class TcpListener {
+ public:
+  TcpListener() {
+    fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    EXPECT_GE(fd_, 0);
+    sockaddr_in self{};
+    self.sin_family = AF_INET;
+    self.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&self), sizeof self), 0);
+    EXPECT_EQ(::listen(fd_, 4), 0);
+    socklen_t len = sizeof self;
+    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&self), &len);
+    port_ = ntohs(self.sin_port);
+  }
+  ~TcpListener() { ::close(fd_); }
+  int port() const { return port_; }
+  // Connections accepted within `ms` milliseconds.
+  int connections(int ms) {
+    int count = 0;
+    for (int i = 0; i < ms; ++i) {
+      const int c = ::accept(fd_, nullptr, nullptr);
+      if (c >= 0) {
+        ++count;
+        ::close(c);
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    }
+    return count;
+  }
+
+ private:
+  int fd_ = -1;
+  int port_ = 0;
+};
+
+// A pipeline that writes every frame to `target` while it also feeds an appsink, so that
+// OpenCV's GStreamer backend would open it (and write the file) if it were given it.
+std::string fileSinkPipeline(const std::string& target) {
+  return "videotestsrc num-buffers=30 ! video/x-raw,width=640,height=480 ! tee name=t ! queue ! "
+         "filesink location=" +
+         target + " t. ! queue ! videoconvert ! appsink";
+}
+
+std::string refusalOf(const std::string& camera) {
+  LiveSourceOptions options;
+  options.camera = camera;
+  options.udpPort = 0;
+  try {
+    openLiveSource(options);
+  } catch (const LiveSourceError& e) {
+    return e.what();
+  }
+  return "(opened)";
+}
+
+TEST(LiveSourceCamera, AFileSinkPipelineIsRefusedAndWritesNothing) {
+  TempDir tmp;
+  const std::string target = (tmp / "written-by-the-pipeline.bin").string();
+  const std::string camera = fileSinkPipeline(target);
+  const std::string why = refusalOf(camera);
+  EXPECT_THAT(why, HasSubstr("refused to open camera 'videotestsrc num-buffers=30"));
+  EXPECT_THAT(why, HasSubstr("it looks like a GStreamer pipeline, which can run any element"));
+  EXPECT_THAT(why, HasSubstr("vantage --allow-camera-pipeline"));
+  EXPECT_THAT(why, HasSubstr("never from a project file alone"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_FALSE(fs::exists(target));
+  EXPECT_THROW(resolveLiveCamera(camera, false), LiveSourceError);
+}
+
+TEST(LiveSourceCamera, ATcpClientSinkPipelineIsRefusedAndConnectsNowhere) {
+  TempDir tmp;
+  const std::string secret = (tmp / "secret.txt").string();
+  test::writeText(secret, "not for sending\n");
+  TcpListener listener;
+  // Two chains: the file to the port, and test frames to the appsink OpenCV reads.
+  const std::string camera =
+      "filesrc location=" + secret +
+      " ! tcpclientsink host=127.0.0.1 port=" + std::to_string(listener.port()) +
+      " videotestsrc num-buffers=30 ! video/x-raw,width=640,height=480 "
+      "! videoconvert ! appsink";
+  EXPECT_THAT(refusalOf(camera), HasSubstr("looks like a GStreamer pipeline"));
+  EXPECT_EQ(listener.connections(200), 0);
+}
+
+TEST(LiveSourceCamera, UrlsAreRefusedAndConnectNowhere) {
+  TcpListener listener;
+  const std::string port = std::to_string(listener.port());
+  for (const std::string& camera :
+       {"rtsp://127.0.0.1:" + port + "/stream", "http://127.0.0.1:" + port + "/cam.mjpg",
+        "tcp://127.0.0.1:" + port, "udp://127.0.0.1:" + port, std::string("file:///tmp/a.avi"),
+        std::string("concat:/tmp/a.avi|/tmp/b.avi"), std::string("souphttpsrc location=x")}) {
+    SCOPED_TRACE(camera);
+    const std::string why = refusalOf(camera);
+    if (camera.rfind("souphttpsrc", 0) == 0) {
+      EXPECT_EQ(why, "cannot open camera 'souphttpsrc location=x': no such file");
+    } else {
+      EXPECT_THAT(why, HasSubstr("it looks like a URL, which opens a network connection"));
+    }
+  }
+  EXPECT_EQ(listener.connections(200), 0);
+}
+
+TEST(LiveSourceCamera, OnlyDevicesAndRegularFilesAreAllowed) {
+  TempDir tmp;
+  // A device index: V4L2, by number.
+  const LiveCamera device = resolveLiveCamera("0", false);
+  EXPECT_EQ(device.kind, LiveCamera::Kind::kDevice);
+  EXPECT_EQ(device.deviceIndex, 0);
+  EXPECT_EQ(device.backend, cv::CAP_V4L2);
+  EXPECT_EQ(device.name, "camera device 0 (/dev/video0)");
+  EXPECT_EQ(resolveLiveCamera("12", false).deviceIndex, 12);
+
+  // A regular file, also through a symlink, also with '!' in its name: FFmpeg, by its
+  // absolute canonical path (no protocol prefix can apply).
+  const fs::path video = tmp / "odd ! name.avi";
+  writeVideo(video.string(), 64, 48, 2);
+  fs::create_symlink(video, tmp / "link.avi");
+  for (const fs::path& p : {video, tmp / "link.avi"}) {
+    const LiveCamera file = resolveLiveCamera(p.string(), false);
+    EXPECT_EQ(file.kind, LiveCamera::Kind::kFile) << p;
+    EXPECT_EQ(file.backend, cv::CAP_FFMPEG) << p;
+    EXPECT_EQ(file.target, fs::canonical(video).string()) << p;
+  }
+
+  // Anything else that exists: refused by what it is, at once (a FIFO would block).
+  const fs::path fifo = tmp / "camera.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(refusalOf(fifo.string()),
+            "cannot open camera '" + fifo.string() +
+                "': it is a FIFO, not a video file or a V4L2 device /dev/videoN");
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+  EXPECT_EQ(refusalOf(tmp.path().string()),
+            "cannot open camera '" + tmp.path().string() +
+                "': it is a directory, not a video file or a V4L2 device /dev/videoN");
+  EXPECT_EQ(refusalOf("/dev/null"),
+            "cannot open camera '/dev/null': it is a character device, not a video file or a "
+            "V4L2 device /dev/videoN");
+  EXPECT_EQ(refusalOf("cam\nera"),
+            "cannot open camera 'cam\nera': it contains a control character");
+  EXPECT_EQ(refusalOf(""), "camera: empty (expected a device index, e.g. \"0\")");
+}
+
+TEST(LiveSourceCamera, TheOperatorsOptInIsForTheStringAllowed) {
+  TempDir tmp;
+  const std::string target = (tmp / "opt-in.bin").string();
+  const std::string camera = fileSinkPipeline(target);
+  const LiveCamera withFlag = resolveLiveCamera(camera, true);
+  EXPECT_EQ(withFlag.kind, LiveCamera::Kind::kPipeline);
+  EXPECT_EQ(withFlag.backend, cv::CAP_GSTREAMER);
+  EXPECT_EQ(withFlag.target, camera);
+  const LiveCamera url = resolveLiveCamera("rtsp://127.0.0.1:1/x", true);
+  EXPECT_EQ(url.kind, LiveCamera::Kind::kUrl);
+  EXPECT_EQ(url.backend, cv::CAP_FFMPEG);
+
+  // Allowing one string for the process allows that string only.
+  allowCameraPipeline(camera);
+  EXPECT_EQ(resolveLiveCamera(camera, false).kind, LiveCamera::Kind::kPipeline);
+  EXPECT_THROW(resolveLiveCamera(fileSinkPipeline(target + "2"), false), LiveSourceError);
+  EXPECT_THROW(resolveLiveCamera("rtsp://127.0.0.1:1/x", false), LiveSourceError);
+
+  // With the opt-in the pipeline really runs: what the refusal above keeps from happening.
+  if (!cv::videoio_registry::hasBackend(cv::CAP_GSTREAMER)) GTEST_SKIP() << "no GStreamer";
+  LiveSourceOptions options;
+  options.camera = camera;
+  options.udpPort = 0;
+  try {
+    std::unique_ptr<Source> source = openLiveSource(options);
+  } catch (const LiveSourceError& e) {
+    GTEST_SKIP() << "GStreamer cannot run the test pipeline here: " << e.what();
+  }
+  EXPECT_TRUE(fs::exists(target));
 }
 
 TEST(LiveSource, OtherSourcesHaveNoLiveStatus) {
