@@ -4,6 +4,7 @@
 //   vantage [FILE]                      open a project or site file (default: the demo)
 //   vantage --screenshot F --frames N   render N frames once the source runs, save F, exit
 //   vantage --bench-frames N            print the frame time median and p99 over N frames
+//   vantage --allow-camera-pipeline P   let a project's live camera be the pipeline/URL P
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 #include <imgui_impl_glfw.h>
@@ -82,7 +83,12 @@ int main(int argc, char** argv) {
   std::string shotPrefix;
   app.add_option("--shot-prefix", shotPrefix,
                  "F12 saves the window as PREFIX-1.png, PREFIX-2.png... (for documentation)");
+  std::string cameraPipeline;
+  app.add_option("--allow-camera-pipeline", cameraPipeline,
+                 "let a live camera be this exact GStreamer pipeline or URL, which can run any "
+                 "GStreamer element (a project alone never can)");
   CLI11_PARSE(app, argc, argv);
+  if (!cameraPipeline.empty()) vantage::allowCameraPipeline(cameraPipeline);
   const bool scripted = !screenshot.empty() || benchFrames > 0;
 
   glfwSetErrorCallback([](int code, const char* what) {
