@@ -67,6 +67,11 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
     }
     ImGui::Text("t %.2f s   sensor samples %lld", static_cast<double>(session.frameTNs()) * 1e-9,
                 static_cast<long long>(session.sensorSamplesReceived()));
+    if (const std::optional<LiveSourceStatus> l = activeLiveSourceStatus())
+      ImGui::Text("sensor lines malformed %lld, dropped %lld (%lld ahead of the clock)",
+                  static_cast<long long>(l->sensorMalformed),
+                  static_cast<long long>(l->sensorOutOfOrder + l->sensorAhead),
+                  static_cast<long long>(l->sensorAhead));
   }
   if (settings.kind == SourceKind::kSimulator) {
     bool manual = session.manualHead();
