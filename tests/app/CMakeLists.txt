@@ -16,3 +16,7 @@ target_compile_definitions(test_app_vantage_track PRIVATE
   VANTAGE_TRACK_EXE="$<TARGET_FILE:vantage-track>" VANTAGE_SITE_EXE="$<TARGET_FILE:vantage-site>"
   VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>")
 add_dependencies(test_app_vantage_track vantage-track vantage-site vantage-sim)
+vantage_add_test(app vantage_sensor_send vantage_sensor_send_test.cpp)
+target_compile_definitions(test_app_vantage_sensor_send PRIVATE
+  VANTAGE_SENSOR_SEND_EXE="$<TARGET_FILE:vantage-sensor-send>")
+add_dependencies(test_app_vantage_sensor_send vantage-sensor-send)
