@@ -1,6 +1,7 @@
 // vantage-site: headless authoring of site files. Each subcommand loads the site, applies
 // one edit through the same SiteDocument commands the GUI uses, and saves atomically.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -59,6 +60,32 @@ void checkFrame(const Recording& rec, int64_t frame) {
   if (frame < 0 || frame >= rec.frameCount())
     throw CliError("frame " + std::to_string(frame) + " is outside the recording (0.." +
                    std::to_string(rec.frameCount() - 1) + ")");
+}
+
+// Why a calibration at `frame` has no sensor sample to average: the window and the
+// nearest sample. The recording has sensor samples (openRecordingFor).
+std::string noSensorSampleNear(const Recording& rec, const std::string& dir, int64_t frame,
+                               double averageMs) {
+  const int64_t t = rec.frameTimesNs()[static_cast<size_t>(frame)];
+  const std::vector<SensorSample>& s = rec.sensor();
+  const auto after = std::lower_bound(s.begin(), s.end(), t,
+                                      [](const SensorSample& a, int64_t b) { return a.tNs < b; });
+  auto distance = [t](const SensorSample& x) {
+    return std::abs(static_cast<double>(x.tNs) - static_cast<double>(t)) * 1e-9;
+  };
+  const SensorSample& nearest = after == s.end() ? s.back()
+                                : after == s.begin() || distance(*after) < distance(after[-1])
+                                    ? *after
+                                    : after[-1];
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "frame %" PRId64 " (t_ns %" PRId64
+                ") has no sensor sample within its averaging "
+                "window (--average-ms %g); the nearest is at t_ns %" PRId64
+                ", %.3f s away, and R_ST^0 from it would not be the aligned view's",
+                frame, t, averageMs, nearest.tNs, distance(nearest));
+  return dir + "/sensor.csv: " + text +
+         " (calibrate at a frame the sensor covers, or widen --average-ms)";
 }
 
 // The frame the calibration was aligned at, from its note ("...: REC frame F, ..."), when
@@ -276,7 +303,8 @@ int main(int argc, char** argv) {
       const int64_t t = rec.frameTimesNs()[static_cast<size_t>(frame)];
       const int64_t half = static_cast<int64_t>(averageMs * 0.5e6);
       const SensorAverage avg = averageSensor(rec.sensor(), t - half, t + half);
-      const Mat3 R_ST0 = avg.count > 0 ? avg.R_ST : toMatrix(*sensorAt(rec.sensor(), t));
+      if (avg.count == 0) throw CliError(noSensorSampleNear(rec, recording, frame, averageMs));
+      const Mat3 R_ST0 = avg.R_ST;
       const SensorCalibration c =
           SensorCalibration::fromAlignment(initialAzimuthDeg, R_ST0, thetaSVDeg);
       std::ostringstream method;

@@ -163,6 +163,61 @@ TEST_F(VantageSiteTest, BadInputGivesClearErrors) {
   EXPECT_NE(r.exitCode, 0);
 }
 
+// A recording whose sensor stops after 0.3 s while the frames go on for 2 s: calibrating
+// at a frame the sensor does not cover is refused, and the site is left as it was.
+TEST(VantageSiteCalibrateTest, RefusesAFrameWithNoSensorSampleInTheWindow) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("vantage_site_no_sensor_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string rec = (dir / "rec").string();
+  const std::string site = (dir / "site.json").string();
+  {
+    RecordingMeta meta;
+    meta.camera = CameraIntrinsics::fromFov(64, 48, 60.0);
+    meta.source = "test";
+    Site siteDoc;
+    siteDoc.name = "no sensor";
+    siteDoc.camera = meta.camera;
+    RecordingWriter w(rec, meta);
+    for (int i = 0; i < 60; ++i)
+      w.addFrame(1'000'000'000 + int64_t(i) * 33'333'333, cv::Mat(48, 64, CV_8UC1, cv::Scalar(i)));
+    for (int i = 0; i < 75; ++i) {
+      SensorSample s;
+      s.tNs = 1'000'000'000 + int64_t(i) * 4'000'000;  // up to t = 1.296 s
+      w.addSensor(s);
+    }
+    w.finish();
+    saveSite(siteDoc, site);
+  }
+  const auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string before = read(site);
+
+  // Frame 45 is at t = 2.5 s, 1.2 s after the last sample.
+  CliRun r =
+      run("calibrate " + site + " --recording " + rec + " --at-frame 45 --initial-azimuth-deg 30");
+  EXPECT_EQ(r.exitCode, 1) << r.output;
+  EXPECT_NE(r.output.find(rec + "/sensor.csv: frame 45 (t_ns 2499999985) has no sensor sample "
+                                "within its averaging window (--average-ms 100); the nearest is "
+                                "at t_ns 1296000000, 1.204 s away"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("widen --average-ms"), std::string::npos) << r.output;
+  EXPECT_EQ(read(site), before);
+  EXPECT_FALSE(loadSite(site).calibrationInfo.calibrated);
+
+  // A frame the sensor covers calibrates.
+  r = run("calibrate " + site + " --recording " + rec + " --at-frame 3 --initial-azimuth-deg 30");
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("R_ST^0 from 25 samples"), std::string::npos) << r.output;
+  EXPECT_TRUE(loadSite(site).calibrationInfo.calibrated);
+  fs::remove_all(dir);
+}
+
 // theta_SV is left at 0 by the calibration and estimated from the recording alone; the
 // simulator drew the true mounting (each angle within +-3 deg) from the seed.
 TEST(VantageSiteEstimateThetaSVTest, RecoversTheSimulatedMountingFromTheRecording) {
