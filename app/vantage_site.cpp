@@ -2,6 +2,7 @@
 // one edit through the same SiteDocument commands the GUI uses, and saves atomically.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include "core/site/site_document.h"
 #include "core/site/site_file.h"
 #include "core/util/clock.h"
+#include "core/util/file_lock.h"
 #include "core/vision/landmark_selector.h"
 
 using namespace vantage;
@@ -132,6 +134,12 @@ void printLandmark(const Landmark& lm) {
 int main(int argc, char** argv) {
   CLI::App app{"vantage-site: create and edit Vantage site files without the GUI"};
   app.require_subcommand(1);
+  double lockWaitSec = 1.0;
+  app.add_option("--lock-wait-s", lockWaitSec,
+                 "how long a subcommand that writes the site waits for another writer of it "
+                 "to finish before it refuses")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
 
   // new
   std::string newOut, newName, newFromRecording;
@@ -243,8 +251,10 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
 
+  const auto lockWait = std::chrono::milliseconds(static_cast<int64_t>(lockWaitSec * 1000));
   try {
     if (*cmdNew) {
+      const FileLock lock(newOut, lockWait);
       if (std::filesystem::exists(newOut) && !force)
         throw CliError(newOut + " exists (use --force to replace it)");
       Site s;
@@ -265,6 +275,10 @@ int main(int argc, char** argv) {
       return 0;
     }
 
+    // Held from before the site is read until after it is saved, so that a second
+    // writer cannot load the same version and save over this one's change.
+    std::optional<FileLock> lock;
+    if (!*cmdInfo && !(*cmdEstimate && dryRun)) lock.emplace(site, lockWait);
     SiteDocument doc(loadSite(site));
     if (*cmdInfo) {
       const Site& s = doc.site();

@@ -7,6 +7,8 @@ add_library(vantage_core STATIC
   util/base64.h
   util/clock.cpp
   util/clock.h
+  util/file_lock.cpp
+  util/file_lock.h
   util/json_text.h
   util/message_text.h
   util/sha256.cpp

@@ -1,6 +1,7 @@
 // vantage-site run as an operator runs it, on a recording made by vantage-sim.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "core/runtime/drift_corrector.h"
 #include "core/sensor/sensor_track.h"
 #include "core/site/site_file.h"
+#include "core/util/file_lock.h"
 
 namespace vantage {
 namespace {
@@ -215,6 +217,42 @@ TEST(VantageSiteCalibrateTest, RefusesAFrameWithNoSensorSampleInTheWindow) {
   EXPECT_EQ(r.exitCode, 0) << r.output;
   EXPECT_NE(r.output.find("R_ST^0 from 25 samples"), std::string::npos) << r.output;
   EXPECT_TRUE(loadSite(site).calibrationInfo.calibrated);
+  fs::remove_all(dir);
+}
+
+// Two writers of one site: while another process holds the site's lock (here the test),
+// a writing subcommand waits briefly, then refuses and leaves the site as it was.
+TEST(VantageSiteLockTest, ASecondWriterRefusesWhileTheSiteIsBeingWritten) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("vantage_site_lock_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string site = (dir / "site.json").string();
+  Site s;
+  s.name = "locked";
+  s.calibrationInfo.calibrated = true;
+  saveSite(s, site);
+  const auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string before = read(site);
+  {
+    const FileLock writer(site, std::chrono::milliseconds(0));
+    const auto start = std::chrono::steady_clock::now();
+    const CliRun r = run("--lock-wait-s 0.2 set-theta-sv " + site + " --deg 2.5");
+    EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(200));
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_EQ(r.output, "vantage-site: " + site + " is being written by another process (pid " +
+                            std::to_string(::getpid()) + ", holding " + site +
+                            ".lock); try again when it has finished\n");
+    EXPECT_EQ(read(site), before);
+  }
+  const CliRun r = run("set-theta-sv " + site + " --deg 2.5");
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_DOUBLE_EQ(loadSite(site).calibration.thetaSVDeg, 2.5);
   fs::remove_all(dir);
 }
 

@@ -8,6 +8,7 @@ set(VANTAGE_CORE_LAYERS util math sensor vision runtime io sim site calibration 
 # util/
 vantage_add_test(core/util encoding util/encoding_test.cpp)
 vantage_add_test(core/util atomic_file util/atomic_file_test.cpp)
+vantage_add_test(core/util file_lock util/file_lock_test.cpp)
 vantage_add_test(core/util svg_plot util/svg_plot_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
 # its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
