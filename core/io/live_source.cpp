@@ -413,7 +413,9 @@ LiveCamera resolveLiveCamera(const std::string& camera, bool allowPipeline) {
         "--allow-camera-pipeline STRING), never from a project file alone");
   }
   if (statError == ENOENT || statError == ENOTDIR) {
-    throw LiveSourceError("cannot open " + c.name + ": no such file");
+    const bool devicePath = camera.compare(0, 5, "/dev/") == 0;
+    throw LiveSourceError("cannot open " + c.name + ": no such " +
+                          (devicePath ? "device" : "file"));
   }
   throw LiveSourceError("cannot open " + c.name + ": " + std::strerror(statError));
 }

@@ -559,6 +559,24 @@ TEST(LiveSourceCamera, UrlsAreRefusedAndConnectNowhere) {
   EXPECT_EQ(listener.connections(200), 0);
 }
 
+// A regular file is opened by FFmpeg through its file protocol, whose nested opens are
+// limited to file, crypto and data: a playlist inside the file cannot reach the network.
+TEST(LiveSourceCamera, APlaylistInAVideoFileConnectsNowhere) {
+  TempDir tmp;
+  TcpListener listener;
+  const std::string url = "http://127.0.0.1:" + std::to_string(listener.port());
+  const std::string hls = (tmp / "camera.avi").string();
+  test::writeText(hls, "#EXTM3U\n#EXT-X-TARGETDURATION:1\n#EXTINF:1,\n" + url +
+                           "/segment.ts\n#EXT-X-ENDLIST\n");
+  const std::string concat = (tmp / "other.avi").string();
+  test::writeText(concat, "ffconcat version 1.0\nfile " + url + "/clip.avi\n");
+  for (const std::string& file : {hls, concat}) {
+    EXPECT_EQ(refusalOf(file), "cannot open camera '" + file +
+                                   "': not a video file OpenCV's FFmpeg backend can read");
+  }
+  EXPECT_EQ(listener.connections(200), 0);
+}
+
 TEST(LiveSourceCamera, OnlyDevicesAndRegularFilesAreAllowed) {
   TempDir tmp;
   // A device index: V4L2, by number.
@@ -568,6 +586,7 @@ TEST(LiveSourceCamera, OnlyDevicesAndRegularFilesAreAllowed) {
   EXPECT_EQ(device.backend, cv::CAP_V4L2);
   EXPECT_EQ(device.name, "camera device 0 (/dev/video0)");
   EXPECT_EQ(resolveLiveCamera("12", false).deviceIndex, 12);
+  EXPECT_EQ(refusalOf("/dev/video97"), "cannot open camera '/dev/video97': no such device");
 
   // A regular file, also through a symlink, also with '!' in its name: FFmpeg, by its
   // absolute canonical path (no protocol prefix can apply).
