@@ -5,10 +5,17 @@ add_library(vantage_core STATIC
   util/atomic_file.h
   util/base64.cpp
   util/base64.h
+  util/bounded_file.cpp
+  util/bounded_file.h
+  util/bounded_json.cpp
+  util/bounded_json.h
   util/clock.cpp
   util/clock.h
+  util/confined_path.cpp
+  util/confined_path.h
   util/file_lock.cpp
   util/file_lock.h
+  util/json_pointer.h
   util/json_text.h
   util/message_text.h
   util/sha256.cpp
@@ -22,6 +29,7 @@ add_library(vantage_core STATIC
   math/error_stats.h
   math/rotation.cpp
   math/rotation.h
+  math/timed_interpolation.h
   sensor/camera.cpp
   sensor/camera.h
   sensor/panorama.cpp
@@ -75,10 +83,14 @@ add_library(vantage_core STATIC
   calibration/calibration_correspondences.h
   calibration/landmark_registration.cpp
   calibration/landmark_registration.h
+  replay/check_points.cpp
+  replay/check_points.h
   replay/live_verification.cpp
   replay/live_verification.h
   replay/replay.cpp
   replay/replay.h
+  replay/replay_frame.cpp
+  replay/replay_frame.h
   authoring/authoring_landmarks.cpp
   authoring/authoring_session.cpp
   authoring/authoring_session.h

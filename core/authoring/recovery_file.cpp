@@ -16,6 +16,8 @@
 
 #include "core/site/site_file.h"
 #include "core/util/atomic_file.h"
+#include "core/util/bounded_file.h"
+#include "core/util/bounded_json.h"
 #include "core/util/clock.h"
 #include "core/util/sha256.h"
 
@@ -74,40 +76,31 @@ void createFolders(const std::string& folder) {
 
 // The recovery file's text, or the reason it cannot be read.
 std::optional<std::string> readCapped(const std::string& path, std::string& why) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    why = std::string("cannot open: ") + std::strerror(errno);
+  try {
+    return readFileBounded(path, kMaxRecoveryBytes);
+  } catch (const FileReadError& e) {
+    why = e.reason();
     return std::nullopt;
   }
-  std::string text;
-  char buffer[65536];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    text.append(buffer, static_cast<size_t>(in.gcount()));
-    if (text.size() > kMaxRecoveryBytes) {
-      why = "more than " + std::to_string(kMaxRecoveryBytes) + " bytes: not a recovery file";
-      return std::nullopt;
-    }
-  }
-  if (in.bad()) {
-    why = "cannot read";
-    return std::nullopt;
-  }
-  return text;
 }
 
 // The work in a recovery file's text, or why it is not usable.
 std::optional<RecoveredWork> readRecovery(const std::string& text, const std::string& expected,
                                           std::string& why) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    std::string message = e.what();
-    const size_t tag = message.find("] ");
-    if (tag != std::string::npos) message.erase(0, tag + 2);
-    why = "invalid JSON: " + message;
+  // The site's limits, one level deeper and a little larger for the wrapper around it.
+  JsonLimits limits;
+  limits.maxBytes = kMaxRecoveryBytes;
+  limits.maxDepth = site_limits::kMaxNestingDepth + 1;
+  limits.maxValues = site_limits::kMaxJsonValues + 100;
+  limits.maxStringBytes = site_limits::kMaxStringBytes;
+  JsonProblem problem;
+  std::optional<json> parsed = parseJsonBounded(text, limits, &problem);
+  if (!parsed) {
+    why = problem.message;
+    if (!problem.pointer.empty()) why += " (at " + problem.pointer + ")";
     return std::nullopt;
   }
+  const json doc = std::move(*parsed);
   if (!doc.is_object()) {
     why = "expected an object";
     return std::nullopt;
