@@ -381,7 +381,7 @@ LiveCamera resolveLiveCamera(const std::string& camera, bool allowPipeline) {
       c.kind = LiveCamera::Kind::kDevice;
       c.deviceIndex = device;
       c.backend = cv::CAP_V4L2;
-      c.name += " (" + canonical + ")";
+      if (canonical != camera) c.name += " (" + canonical + ")";
       return c;
     }
     if (S_ISREG(st.st_mode)) {
