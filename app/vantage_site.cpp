@@ -1,6 +1,8 @@
 // vantage-site: headless authoring of site files. Each subcommand loads the site, applies
 // one edit through the same SiteDocument commands the GUI uses, and saves atomically.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +21,7 @@
 #include "core/site/site_document.h"
 #include "core/site/site_file.h"
 #include "core/util/clock.h"
+#include "core/util/file_lock.h"
 #include "core/vision/landmark_selector.h"
 
 using namespace vantage;
@@ -59,6 +62,32 @@ void checkFrame(const Recording& rec, int64_t frame) {
   if (frame < 0 || frame >= rec.frameCount())
     throw CliError("frame " + std::to_string(frame) + " is outside the recording (0.." +
                    std::to_string(rec.frameCount() - 1) + ")");
+}
+
+// Why a calibration at `frame` has no sensor sample to average: the window and the
+// nearest sample. The recording has sensor samples (openRecordingFor).
+std::string noSensorSampleNear(const Recording& rec, const std::string& dir, int64_t frame,
+                               double averageMs) {
+  const int64_t t = rec.frameTimesNs()[static_cast<size_t>(frame)];
+  const std::vector<SensorSample>& s = rec.sensor();
+  const auto after = std::lower_bound(s.begin(), s.end(), t,
+                                      [](const SensorSample& a, int64_t b) { return a.tNs < b; });
+  auto distance = [t](const SensorSample& x) {
+    return std::abs(static_cast<double>(x.tNs) - static_cast<double>(t)) * 1e-9;
+  };
+  const SensorSample& nearest = after == s.end() ? s.back()
+                                : after == s.begin() || distance(*after) < distance(after[-1])
+                                    ? *after
+                                    : after[-1];
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "frame %" PRId64 " (t_ns %" PRId64
+                ") has no sensor sample within its averaging "
+                "window (--average-ms %g); the nearest is at t_ns %" PRId64
+                ", %.3f s away, and R_ST^0 from it would not be the aligned view's",
+                frame, t, averageMs, nearest.tNs, distance(nearest));
+  return dir + "/sensor.csv: " + text +
+         " (calibrate at a frame the sensor covers, or widen --average-ms)";
 }
 
 // The frame the calibration was aligned at, from its note ("...: REC frame F, ..."), when
@@ -105,6 +134,12 @@ void printLandmark(const Landmark& lm) {
 int main(int argc, char** argv) {
   CLI::App app{"vantage-site: create and edit Vantage site files without the GUI"};
   app.require_subcommand(1);
+  double lockWaitSec = 1.0;
+  app.add_option("--lock-wait-s", lockWaitSec,
+                 "how long a subcommand that writes the site waits for another writer of it "
+                 "to finish before it refuses")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
 
   // new
   std::string newOut, newName, newFromRecording;
@@ -216,8 +251,10 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
 
+  const auto lockWait = std::chrono::milliseconds(static_cast<int64_t>(lockWaitSec * 1000));
   try {
     if (*cmdNew) {
+      const FileLock lock(newOut, lockWait);
       if (std::filesystem::exists(newOut) && !force)
         throw CliError(newOut + " exists (use --force to replace it)");
       Site s;
@@ -238,6 +275,10 @@ int main(int argc, char** argv) {
       return 0;
     }
 
+    // Held from before the site is read until after it is saved, so that a second
+    // writer cannot load the same version and save over this one's change.
+    std::optional<FileLock> lock;
+    if (!*cmdInfo && !(*cmdEstimate && dryRun)) lock.emplace(site, lockWait);
     SiteDocument doc(loadSite(site));
     if (*cmdInfo) {
       const Site& s = doc.site();
@@ -276,7 +317,8 @@ int main(int argc, char** argv) {
       const int64_t t = rec.frameTimesNs()[static_cast<size_t>(frame)];
       const int64_t half = static_cast<int64_t>(averageMs * 0.5e6);
       const SensorAverage avg = averageSensor(rec.sensor(), t - half, t + half);
-      const Mat3 R_ST0 = avg.count > 0 ? avg.R_ST : toMatrix(*sensorAt(rec.sensor(), t));
+      if (avg.count == 0) throw CliError(noSensorSampleNear(rec, recording, frame, averageMs));
+      const Mat3 R_ST0 = avg.R_ST;
       const SensorCalibration c =
           SensorCalibration::fromAlignment(initialAzimuthDeg, R_ST0, thetaSVDeg);
       std::ostringstream method;

@@ -13,6 +13,8 @@ add_library(vantage_core STATIC
   util/clock.h
   util/confined_path.cpp
   util/confined_path.h
+  util/file_lock.cpp
+  util/file_lock.h
   util/json_pointer.h
   util/json_text.h
   util/message_text.h

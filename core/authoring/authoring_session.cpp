@@ -9,6 +9,7 @@ SourceFeedOptions feedOptions(const AuthoringSessionOptions& o) {
   f.sensorHistorySec = o.sensorHistorySec;
   f.startPaused = o.startPaused;
   f.paced = o.pacedSource;
+  f.allowedCameraPipeline = o.allowedCameraPipeline;
   return f;
 }
 

@@ -41,6 +41,9 @@ struct AuthoringSessionOptions {
   bool startPaused = false;          // the source starts paused (tests step it)
   bool pacedSource = true;           // false: frames as fast as the source gives them
   std::string recentFilesPath = RecentFiles::defaultStorePath();  // "" keeps them in memory
+  // The operator's opt-in (vantage --allow-camera-pipeline): a live camera that is exactly
+  // this GStreamer pipeline or URL is opened; any other one is refused as always.
+  std::string allowedCameraPipeline;
 };
 
 class AuthoringSession {

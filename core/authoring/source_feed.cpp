@@ -54,9 +54,13 @@ void SourceFeed::start(const Site& site) {
   }
   runner_ = std::make_unique<SourceRunner>(
       [settings = settings_, basePath = basePath_, site, headPose, cache = panoramas_,
-       truth = truth_]() -> std::unique_ptr<Source> {
-        if (settings.kind != SourceKind::kSimulator)
+       truth = truth_,
+       allowed = options_.allowedCameraPipeline]() mutable -> std::unique_ptr<Source> {
+        if (settings.kind != SourceKind::kSimulator) {
+          // Only the operator's opt-in opens a pipeline; the project's own flag is never set.
+          settings.live.allowPipeline = !allowed.empty() && settings.live.camera == allowed;
           return openProjectSource(settings, basePath, site);
+        }
         SimulatorOptions o = simulatorOptionsFor(settings.simulator, basePath, site);
         o.headPose = headPose;
         {

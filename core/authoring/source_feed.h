@@ -18,9 +18,10 @@
 namespace vantage {
 
 struct SourceFeedOptions {
-  double sensorHistorySec = 10.0;  // samples kept for lookups at the displayed frame
-  bool startPaused = false;        // the source starts paused (tests step it)
-  bool paced = true;               // false: frames as fast as the source gives them
+  double sensorHistorySec = 10.0;     // samples kept for lookups at the displayed frame
+  bool startPaused = false;           // the source starts paused (tests step it)
+  bool paced = true;                  // false: frames as fast as the source gives them
+  std::string allowedCameraPipeline;  // a live camera that may be this pipeline or URL
 };
 
 // The simulated sensor's true mounting while a simulator runs.
