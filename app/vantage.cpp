@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
   glfwMakeContextCurrent(window);
   glfwSwapInterval(benchFrames > 0 ? 0 : 1);
 
-  AuthoringSessionOptions sessionOptions;
+  vantage::AuthoringSessionOptions sessionOptions;
   sessionOptions.allowedCameraPipeline = cameraPipeline;
   AuthoringSession session(sessionOptions);
   WindowState state{&session, {}};
