@@ -22,6 +22,7 @@
 #include "core/site/site_file.h"
 #include "core/util/clock.h"
 #include "core/util/file_lock.h"
+#include "core/util/message_text.h"
 #include "core/vision/landmark_selector.h"
 
 using namespace vantage;
@@ -121,12 +122,12 @@ double turnRateDegPerSec(const Recording& rec, int64_t frame) {
 }
 
 void printLandmark(const Landmark& lm) {
-  std::printf("  %3d  %-20s az %8.3f el %7.3f  texture %8.1f uniqueness %.3f%s%s%s\n", lm.id,
-              lm.label.empty() ? "-" : lm.label.c_str(), directionAzimuthDeg(lm.directionC0),
-              directionElevationDeg(lm.directionC0), lm.quality.texture, lm.quality.uniqueness,
-              lm.quality.weakTexture ? "  [weak texture]" : "",
-              lm.quality.weakUniqueness ? "  [weak uniqueness]" : "",
-              lm.enabled ? "" : "  (disabled)");
+  std::printf(
+      "  %3d  %-20s az %8.3f el %7.3f  texture %8.1f uniqueness %.3f%s%s%s\n", lm.id,
+      lm.label.empty() ? "-" : terminalSafe(lm.label).c_str(), directionAzimuthDeg(lm.directionC0),
+      directionElevationDeg(lm.directionC0), lm.quality.texture, lm.quality.uniqueness,
+      lm.quality.weakTexture ? "  [weak texture]" : "",
+      lm.quality.weakUniqueness ? "  [weak uniqueness]" : "", lm.enabled ? "" : "  (disabled)");
 }
 
 }  // namespace
@@ -282,8 +283,8 @@ int main(int argc, char** argv) {
     SiteDocument doc(loadSite(site));
     if (*cmdInfo) {
       const Site& s = doc.site();
-      std::printf("site        %s\n", s.name.c_str());
-      if (!s.notes.empty()) std::printf("notes       %s\n", s.notes.c_str());
+      std::printf("site        %s\n", terminalSafe(s.name).c_str());
+      if (!s.notes.empty()) std::printf("notes       %s\n", terminalSafe(s.notes).c_str());
       std::printf("camera      %s\n", describeCamera(s.camera).c_str());
       const SensorCalibration& c = s.calibration;
       if (s.calibrationInfo.calibrated)
@@ -291,7 +292,8 @@ int main(int argc, char** argv) {
             "calibration theta_VW0 %.3f  phi_SV %.3f  psi_SV %.3f  theta_SV %.3f  "
             "theta_TW %.3f deg\n            %s, %s\n",
             c.thetaVW0Deg, c.phiSVDeg, c.psiSVDeg, c.thetaSVDeg, c.thetaTWDeg,
-            s.calibrationInfo.createdUtc.c_str(), s.calibrationInfo.method.c_str());
+            terminalSafe(s.calibrationInfo.createdUtc).c_str(),
+            terminalSafe(s.calibrationInfo.method).c_str());
       else
         std::printf("calibration none yet\n");
       const CompensatorOptions& t = s.matcher.compensator;
@@ -302,7 +304,8 @@ int main(int argc, char** argv) {
           t.mode == CorrectionMode::kPaper ? "paper" : "full");
       std::printf("landmarks   %zu\n", s.landmarks.size());
       for (const Landmark& lm : s.landmarks) printLandmark(lm);
-      for (const ModelRef& m : s.models) std::printf("model       %s\n", m.path.c_str());
+      for (const ModelRef& m : s.models)
+        std::printf("model       %s\n", terminalSafe(m.path).c_str());
       return 0;
     }
 

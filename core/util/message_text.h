@@ -39,6 +39,25 @@ inline std::string printable(std::string_view text, size_t maxChars = 80) {
   return out;
 }
 
+// Text from a file made safe for a terminal: control characters (ESC and its sequences, CR,
+// BEL...) as \xNN; printable ASCII and UTF-8 stay as they are.
+inline std::string terminalSafe(std::string_view text) {
+  static const char* kDigits = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f) {
+      out += "\\x";
+      out += kDigits[c >> 4];
+      out += kDigits[c & 15];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 inline std::string numberText(double v) {
   char buf[40];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);

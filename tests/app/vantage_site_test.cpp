@@ -167,6 +167,32 @@ TEST_F(VantageSiteTest, BadInputGivesClearErrors) {
 
 // A recording whose sensor stops after 0.3 s while the frames go on for 2 s: calibrating
 // at a frame the sensor does not cover is refused, and the site is left as it was.
+// A site from someone else may carry terminal escape sequences in its names: info prints
+// them escaped, so they cannot recolour or rewrite the operator's terminal.
+TEST(VantageSiteInfoTest, PrintsNamesFromTheFileEscaped) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("vantage_site_info_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  Site site;
+  site.name = "roof \x1b[31mRED\x1b]0;title\x07";
+  site.notes = "line\rover";
+  Landmark lm;
+  lm.id = 0;
+  lm.label = "corner\x1b[2J";
+  lm.directionC0 = Vec3(0, 0, -1);
+  lm.tmpl =
+      cv::Mat(site.matcher.templateSizePx, site.matcher.templateSizePx, CV_8UC1, cv::Scalar(100));
+  site.landmarks.push_back(lm);
+  saveSite(site, (dir / "site.json").string());
+  const CliRun r = run("info " + (dir / "site.json").string());
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_EQ(r.output.find('\x1b'), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find('\r'), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("roof \\x1b[31mRED\\x1b]0;title\\x07"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("corner\\x1b[2J"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(VantageSiteCalibrateTest, RefusesAFrameWithNoSensorSampleInTheWindow) {
   const fs::path dir =
       fs::temp_directory_path() / ("vantage_site_no_sensor_" + std::to_string(::getpid()));
