@@ -170,9 +170,12 @@ int main(int argc, char** argv) {
   cmdCal->add_option("--recording", recording, "recording folder")->required();
   cmdCal->add_option("--at-frame", frame, "frame at which the view was aligned to R_VW^0")
       ->required();
+  // Angles within one turn either way: 1e308 is a typo, not an azimuth.
+  const CLI::Range angleRange(-360.0, 360.0);
   cmdCal->add_option("--initial-azimuth-deg", initialAzimuthDeg, "theta_VW^0 of the alignment")
-      ->required();
-  cmdCal->add_option("--theta-sv-deg", thetaSVDeg, "theta_SV (tuned later)");
+      ->required()
+      ->check(angleRange);
+  cmdCal->add_option("--theta-sv-deg", thetaSVDeg, "theta_SV (tuned later)")->check(angleRange);
   cmdCal->add_option("--average-ms", averageMs, "average sensor samples over this window")
       ->check(CLI::Range(0.0, 5000.0));
 
@@ -205,7 +208,7 @@ int main(int argc, char** argv) {
   // set-theta-sv
   auto* cmdTheta = app.add_subcommand("set-theta-sv", "set theta_SV; theta_TW follows by eq. (11)");
   cmdTheta->add_option("site", site, "site file")->required();
-  cmdTheta->add_option("--deg", thetaSVDeg, "theta_SV in degrees")->required();
+  cmdTheta->add_option("--deg", thetaSVDeg, "theta_SV in degrees")->required()->check(angleRange);
 
   // estimate-theta-sv
   CorrespondenceOptions corr;

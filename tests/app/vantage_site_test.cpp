@@ -135,6 +135,15 @@ TEST_F(VantageSiteTest, BadInputGivesClearErrors) {
   EXPECT_NE(r.exitCode, 0);
   EXPECT_NE(r.output.find("does not fit"), std::string::npos) << r.output;
 
+  // Angles beyond a turn either way are typos, refused naming the flag.
+  r = run("set-theta-sv " + site + " --deg 1e308");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("--deg"), std::string::npos) << r.output;
+  r = run("calibrate " + site + " --recording " + rec() +
+          " --at-frame 45 --initial-azimuth-deg 1e308");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("--initial-azimuth-deg"), std::string::npos) << r.output;
+
   // A different camera: 320x240.
   const std::string other = (dir_ / "other.site.json").string();
   ASSERT_EQ(run("new --out " + other + " --width 320 --height 240").exitCode, 0);
