@@ -1,8 +1,12 @@
 #include "core/authoring/site_wireframes.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
+#include <cmath>
+#include <cstdint>
 #include <iterator>
+#include <unordered_map>
 
 namespace vantage {
 
@@ -16,12 +20,47 @@ SiteWireframes::SiteWireframes(const SiteDocument& document,
       problems_.push_back(e.what());
     }
   }
+  // Segment ends closer than kSameVertexM are one vertex. A grid of cells of that size finds
+  // the candidates among the 27 cells around a point, so a model of 100k segments loads in
+  // linear time (comparing with every vertex so far took minutes).
+  constexpr double kSameVertexM = 1e-3;
+  struct CellHash {
+    size_t operator()(const std::array<int64_t, 3>& c) const {
+      return static_cast<size_t>(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+    }
+  };
+  std::unordered_map<std::array<int64_t, 3>, std::vector<int>, CellHash> cells;
+  auto cellOf = [](const Vec3& p) {
+    std::array<int64_t, 3> c{};
+    for (int i = 0; i < 3; ++i) {
+      const double q = std::clamp(std::floor(p[i] / kSameVertexM), -1e15, 1e15);
+      c[static_cast<size_t>(i)] = static_cast<int64_t>(q);
+    }
+    return c;
+  };
   for (const Wireframe& w : models_) {
     for (const WireframeSegment& seg : w.segments) {
       for (const Vec3& p : {seg.aW, seg.bW}) {
-        const bool known = std::any_of(vertices_.begin(), vertices_.end(),
-                                       [&](const auto& v) { return (v.pointW - p).norm() < 1e-3; });
-        if (!known) vertices_.push_back({p, static_cast<int>(vertices_.size())});
+        const std::array<int64_t, 3> c = cellOf(p);
+        bool known = false;
+        for (int64_t dx = -1; dx <= 1 && !known; ++dx) {
+          for (int64_t dy = -1; dy <= 1 && !known; ++dy) {
+            for (int64_t dz = -1; dz <= 1 && !known; ++dz) {
+              const auto it = cells.find({c[0] + dx, c[1] + dy, c[2] + dz});
+              if (it == cells.end()) continue;
+              for (int v : it->second) {
+                if ((vertices_[static_cast<size_t>(v)].pointW - p).norm() < kSameVertexM) {
+                  known = true;
+                  break;
+                }
+              }
+            }
+          }
+        }
+        if (known) continue;
+        const int id = static_cast<int>(vertices_.size());
+        vertices_.push_back({p, id});
+        cells[c].push_back(id);
       }
     }
   }

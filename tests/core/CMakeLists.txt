@@ -79,6 +79,7 @@ vantage_add_test(core/authoring recovery_file authoring/recovery_file_test.cpp)
 vantage_add_test(core/authoring authoring_session authoring/authoring_session_test.cpp)
 vantage_add_test(core/authoring authoring_landmarks authoring/authoring_landmarks_test.cpp)
 vantage_add_test(core/authoring project_source authoring/project_source_test.cpp)
+vantage_add_test(core/authoring site_wireframes authoring/site_wireframes_test.cpp)
 
 # Each layer includes only itself and the layers before it; nothing under core/ lies outside
 # a layer folder.
