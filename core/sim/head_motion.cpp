@@ -88,7 +88,7 @@ void from_json(const nlohmann::json& j, HeadMotionOptions& o) {
   const auto& fields = doubleFields();
   for (const auto& [key, value] : j.items()) {
     const auto it = std::find_if(fields.begin(), fields.end(),
-                                 [&](const DoubleField& f) { return key == f.first; });
+                                 [&name = key](const DoubleField& f) { return name == f.first; });
     if (it == fields.end())
       throw std::invalid_argument("head motion: unknown parameter '" + key + "'");
     if (!value.is_number())

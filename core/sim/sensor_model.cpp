@@ -113,7 +113,7 @@ void from_json(const nlohmann::json& j, SensorModelOptions& o) {
   for (const auto& [key, value] : j.items()) {
     const auto& fields = doubleFields();
     const auto it = std::find_if(fields.begin(), fields.end(),
-                                 [&](const DoubleField& f) { return key == f.first; });
+                                 [&name = key](const DoubleField& f) { return name == f.first; });
     if (it != fields.end()) {
       o.*(it->second) = number(value, key);
     } else if (key == "profile") {
