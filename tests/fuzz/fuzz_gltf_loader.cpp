@@ -20,6 +20,7 @@ const std::string& folder() {
     std::string tmpl =
         std::filesystem::temp_directory_path().string() + "/vantage-fuzz-gltf-XXXXXX";
     if (::mkdtemp(tmpl.data()) == nullptr) std::abort();
+    std::atexit([] { std::filesystem::remove_all(folder()); });
     return tmpl;
   }();
   return dir;

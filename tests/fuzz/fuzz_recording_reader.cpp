@@ -23,6 +23,7 @@ const fs::path& recording() {
     std::string tmpl = fs::temp_directory_path().string() + "/vantage-fuzz-rec-XXXXXX";
     if (::mkdtemp(tmpl.data()) == nullptr) std::abort();
     const fs::path d = fs::path(tmpl) / "rec";
+    std::atexit([] { fs::remove_all(recording().parent_path()); });
     vantage::RecordingMeta meta;
     meta.camera = vantage::CameraIntrinsics::fromFov(32, 24, 50.0);
     meta.source = "fuzz";
