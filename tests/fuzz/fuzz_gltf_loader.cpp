@@ -15,15 +15,18 @@
 
 namespace {
 
+// The scratch folder, made once. Held by a pointer that is never freed, so the exit handler
+// that removes the folder cannot run after the path's destructor.
 const std::string& folder() {
-  static const std::string dir = [] {
+  static const std::string* dir = [] {
     std::string tmpl =
         std::filesystem::temp_directory_path().string() + "/vantage-fuzz-gltf-XXXXXX";
     if (::mkdtemp(tmpl.data()) == nullptr) std::abort();
+    auto* path = new std::string(tmpl);
     std::atexit([] { std::filesystem::remove_all(folder()); });
-    return tmpl;
+    return path;
   }();
-  return dir;
+  return *dir;
 }
 
 }  // namespace

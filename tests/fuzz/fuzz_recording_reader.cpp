@@ -17,25 +17,26 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A valid recording written once; each input replaces two of its files.
+// A valid recording written once; each input replaces two of its files. Held by a pointer
+// that is never freed, so the exit handler that removes it cannot outlive the path.
 const fs::path& recording() {
-  static const fs::path dir = [] {
+  static const fs::path* dir = [] {
     std::string tmpl = fs::temp_directory_path().string() + "/vantage-fuzz-rec-XXXXXX";
     if (::mkdtemp(tmpl.data()) == nullptr) std::abort();
-    const fs::path d = fs::path(tmpl) / "rec";
-    std::atexit([] { fs::remove_all(recording().parent_path()); });
+    auto* d = new fs::path(fs::path(tmpl) / "rec");
     vantage::RecordingMeta meta;
     meta.camera = vantage::CameraIntrinsics::fromFov(32, 24, 50.0);
     meta.source = "fuzz";
-    vantage::RecordingWriter writer(d.string(), meta);
+    vantage::RecordingWriter writer(d->string(), meta);
     for (int i = 0; i < 2; ++i) {
       writer.addSensor({i * 33'000'000LL, vantage::Quat::Identity()});
       writer.addFrame(i * 33'000'000LL, cv::Mat(24, 32, CV_8UC1, cv::Scalar(40 * i)));
     }
     writer.finish();
+    std::atexit([] { fs::remove_all(recording().parent_path()); });
     return d;
   }();
-  return dir;
+  return *dir;
 }
 
 void writeFile(const fs::path& path, const std::string& text) {
