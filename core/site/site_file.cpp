@@ -67,8 +67,6 @@ class Problems {
   size_t dropped_ = 0;
 };
 
-std::string quote(std::string_view text) { return "\"" + printable(text) + "\""; }
-
 std::string fmt(double v) {
   std::ostringstream s;
   s << std::setprecision(10) << v;

@@ -13,8 +13,6 @@ namespace {
 
 using json = nlohmann::json;
 
-std::string quote(std::string_view text) { return "\"" + printable(text) + "\""; }
-
 // A SAX handler that builds the document like nlohmann's own DOM parser, within the limits,
 // and says where the first problem is as a JSON Pointer.
 class DomBuilder : public nlohmann::json_sax<json> {

@@ -8,11 +8,7 @@ namespace vantage {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string quote(std::string_view text) { return "\"" + printable(text) + "\""; }
-
-}  // namespace
+namespace {}  // namespace
 
 bool isInsideFolder(const fs::path& folderCanonical, const fs::path& candidate) {
   std::error_code ec;

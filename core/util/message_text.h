@@ -39,6 +39,9 @@ inline std::string printable(std::string_view text, size_t maxChars = 80) {
   return out;
 }
 
+// Text from a file in double quotes, made printable (as printable()) and cut short.
+inline std::string quote(std::string_view text) { return "\"" + printable(text) + "\""; }
+
 // Text from a file made safe for a terminal: control characters (ESC and its sequences, CR,
 // BEL...) as \xNN; printable ASCII and UTF-8 stay as they are.
 inline std::string terminalSafe(std::string_view text) {
