@@ -5,6 +5,7 @@ option(VANTAGE_BUILD_GUI "Build the ImGui/OpenGL authoring tool (needs GLFW, Ope
 option(VANTAGE_WERROR "Treat compiler warnings as errors" ON)
 option(VANTAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VANTAGE_BUILD_BENCH "Build the Google Benchmark target vantage_bench" ON)
+option(VANTAGE_FULL_DEBUG_INFO "Full debug info (-g) instead of line tables only (-g1)" OFF)
 option(VANTAGE_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 set(VANTAGE_DATA_DIR "${PROJECT_SOURCE_DIR}/.cache/data" CACHE PATH
     "Folder with the panoramas extracted by scripts/setup.sh")
@@ -22,6 +23,11 @@ target_compile_options(vantage_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
                        -Wnon-virtual-dtor -Wcast-align -Wunused -Woverloaded-virtual)
 if(VANTAGE_WERROR)
   target_compile_options(vantage_warnings INTERFACE -Werror)
+endif()
+# Line tables keep backtraces and sanitizer reports at file:line and compile in about 2/3
+# of the time of full debug info (Eigen and OpenCV templates are most of the build).
+if(NOT VANTAGE_FULL_DEBUG_INFO)
+  target_compile_options(vantage_warnings INTERFACE $<$<CONFIG:Debug,RelWithDebInfo>:-g1>)
 endif()
 if(VANTAGE_SANITIZE)
   # -O1 keeps the image-heavy tests fast enough under the sanitizers.
