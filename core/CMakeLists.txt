@@ -15,6 +15,9 @@ add_library(vantage_core STATIC
   util/confined_path.h
   util/file_lock.cpp
   util/file_lock.h
+  util/file_stamp.h
+  util/image_header.cpp
+  util/image_header.h
   util/json_pointer.h
   util/json_text.h
   util/message_text.h

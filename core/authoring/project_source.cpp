@@ -24,7 +24,8 @@ SimulatorOptions simulatorOptionsFor(const SimulatorSettings& settings,
 
 std::unique_ptr<Source> openProjectSource(const SourceSettings& settings,
                                           const std::string& projectPath, const Site& site,
-                                          std::shared_ptr<const HeadPoseProvider> headPose) {
+                                          std::shared_ptr<const HeadPoseProvider> headPose,
+                                          std::vector<std::string>* warnings) {
   switch (settings.kind) {
     case SourceKind::kSimulator: {
       SimulatorOptions o = simulatorOptionsFor(settings.simulator, projectPath, site);
@@ -40,6 +41,10 @@ std::unique_ptr<Source> openProjectSource(const SourceSettings& settings,
                                          "recording " + dir);
           !m.empty())
         throw SourceMismatchError(m);
+      if (warnings) {
+        for (const std::string& w : recording.warnings())
+          warnings->push_back("recording " + dir + ": " + w);
+      }
       return makeRecordingSource(std::move(recording));
     }
     case SourceKind::kLive: {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/authoring/project_file.h"
 #include "core/sim/simulator.h"
@@ -29,8 +30,10 @@ class SourceMismatchError : public std::runtime_error {
 // The source of `settings` (simulator options as above; a recording path relative to the
 // project, refused with SourceMismatchError when its camera is not the site's; live input
 // with the site's camera, whose frames must have its size). Throws the source's typed error.
+// What is readable but suspect (a recording's warnings) is appended to `warnings`.
 std::unique_ptr<Source> openProjectSource(const SourceSettings& settings,
                                           const std::string& projectPath, const Site& site,
-                                          std::shared_ptr<const HeadPoseProvider> headPose = {});
+                                          std::shared_ptr<const HeadPoseProvider> headPose = {},
+                                          std::vector<std::string>* warnings = nullptr);
 
 }  // namespace vantage

@@ -20,6 +20,11 @@ struct SourceFeed::TruthSlot {
   std::optional<SimulatorTruth> truth;
 };
 
+struct SourceFeed::WarningSlot {
+  std::mutex mutex;
+  std::vector<std::string> warnings;
+};
+
 std::shared_ptr<PanoramaCache> makePanoramaCache() { return std::make_shared<PanoramaCache>(); }
 
 SourceFeed::SourceFeed(const SourceSettings& settings, std::string basePath, const Site& site,
@@ -28,7 +33,8 @@ SourceFeed::SourceFeed(const SourceSettings& settings, std::string basePath, con
       settings_(settings),
       basePath_(std::move(basePath)),
       panoramas_(panoramas ? std::move(panoramas) : makePanoramaCache()),
-      truth_(std::make_shared<TruthSlot>()) {
+      truth_(std::make_shared<TruthSlot>()),
+      warnings_(std::make_shared<WarningSlot>()) {
   start(site);
 }
 
@@ -54,12 +60,16 @@ void SourceFeed::start(const Site& site) {
   }
   runner_ = std::make_unique<SourceRunner>(
       [settings = settings_, basePath = basePath_, site, headPose, cache = panoramas_,
-       truth = truth_,
+       truth = truth_, warnings = warnings_,
        allowed = options_.allowedCameraPipeline]() mutable -> std::unique_ptr<Source> {
         if (settings.kind != SourceKind::kSimulator) {
           // Only the operator's opt-in opens a pipeline; the project's own flag is never set.
           settings.live.allowPipeline = !allowed.empty() && settings.live.camera == allowed;
-          return openProjectSource(settings, basePath, site);
+          std::vector<std::string> found;
+          std::unique_ptr<Source> source = openProjectSource(settings, basePath, site, {}, &found);
+          std::lock_guard<std::mutex> lock(warnings->mutex);
+          warnings->warnings.insert(warnings->warnings.end(), found.begin(), found.end());
+          return source;
         }
         SimulatorOptions o = simulatorOptionsFor(settings.simulator, basePath, site);
         o.headPose = headPose;
@@ -152,6 +162,13 @@ double SourceFeed::speed() const { return runner_->speed(); }
 int64_t SourceFeed::frameCount() const { return runner_->frameCount(); }
 bool SourceFeed::ready() const { return runner_->ready(); }
 std::string SourceFeed::error() const { return runner_->error(); }
+
+std::vector<std::string> SourceFeed::takeWarnings() {
+  std::lock_guard<std::mutex> lock(warnings_->mutex);
+  std::vector<std::string> out;
+  out.swap(warnings_->warnings);
+  return out;
+}
 
 std::optional<Mat3> SourceFeed::frameTruthR_VW() const {
   if (!frame_.step.truth) return std::nullopt;

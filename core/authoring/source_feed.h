@@ -75,6 +75,8 @@ class SourceFeed {
   int64_t frameCount() const;  // 0 for a live source
   bool ready() const;          // the source has been built
   std::string error() const;   // why the source stopped, "" while it runs
+  // What the source found suspect when it was opened (a recording's warnings), each once.
+  std::vector<std::string> takeWarnings();
 
   // --- the shown frame
   bool hasFrame() const { return frame_.serial > 0; }
@@ -111,6 +113,8 @@ class SourceFeed {
   std::shared_ptr<PanoramaCache> panoramas_;
   std::shared_ptr<ManualHeadPose> manualHead_;
   std::shared_ptr<TruthSlot> truth_;  // written by the worker when it builds a simulator
+  struct WarningSlot;
+  std::shared_ptr<WarningSlot> warnings_;  // written by the worker when it opens the source
   std::unique_ptr<SourceRunner> runner_;
   RunnerFrame frame_;
   std::deque<SensorSample> history_;

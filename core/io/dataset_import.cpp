@@ -8,9 +8,12 @@
 #include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <string_view>
 
 #include "core/math/timed_interpolation.h"
+#include "core/util/bounded_file.h"
+#include "core/util/image_header.h"
 #include "core/util/message_text.h"
 #include "core/util/text.h"
 
@@ -28,6 +31,9 @@ Mat3 R_YUpFromZUp() {
 }
 
 namespace {
+
+// The largest camera image of a dataset read (a 4K PNG is ~25 MB).
+constexpr size_t kMaxDatasetImageBytes = size_t{256} << 20;
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
   throw RecordingError(where + ": " + what);
@@ -617,6 +623,19 @@ ImportReport importEuroc(const std::string& srcDir, const std::string& outDir,
     const fs::path file = mav0 / cam / "data" / row.file;
     const std::string name = rel(cam + "/data/" + row.file);
     if (!fs::exists(file, ec)) fail(name, "missing");
+    // The header against the camera before decoding (and regular files only).
+    std::string why;
+    std::optional<ImageHeader> header;
+    try {
+      header = readImageFileHeader(file.string(), kMaxDatasetImageBytes, &why);
+    } catch (const FileReadError& e) {
+      fail(name, e.reason());
+    }
+    if (!header) fail(name, why);
+    if (header->width != intrinsics.width || header->height != intrinsics.height)
+      fail(name, "image is " + std::to_string(header->width) + "x" +
+                     std::to_string(header->height) + ", the camera's resolution is " +
+                     std::to_string(intrinsics.width) + "x" + std::to_string(intrinsics.height));
     cv::Mat image;
     try {
       image = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);

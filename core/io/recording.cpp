@@ -17,6 +17,7 @@
 #include "core/math/timed_interpolation.h"
 #include "core/util/bounded_file.h"
 #include "core/util/bounded_json.h"
+#include "core/util/image_header.h"
 #include "core/util/message_text.h"
 #include "core/util/text.h"
 
@@ -450,6 +451,38 @@ void requireRegularFile(const fs::path& path, const std::string& name, size_t ma
   }
 }
 
+// A PNG frame's header against the camera, before it is decoded: the camera's size, 8-bit,
+// grey or colour. True for a colour frame (read converted to grey).
+bool checkPngFrameHeader(const fs::path& path, const std::string& name,
+                         const CameraIntrinsics& cam) {
+  std::string bytes;
+  try {
+    bytes = readFilePrefix(path.string(), kMaxPngBytes, 64);  // the IHDR chunk ends at 33
+  } catch (const FileReadError& e) {
+    fail(name, e.reason());
+  }
+  std::string why;
+  const std::optional<ImageHeader> h = readImageHeader(bytes, &why);
+  if (!h) fail(name, why);
+  if (h->format != ImageFormat::kPng) fail(name, "is a " + describeImage(*h) + ", not a PNG");
+  if (h->width != cam.width || h->height != cam.height)
+    fail(name, "image is " + std::to_string(h->width) + "x" + std::to_string(h->height) +
+                   ", meta.json camera is " + std::to_string(cam.width) + "x" +
+                   std::to_string(cam.height));
+  if (h->bitDepth != 8 || (h->channels != 1 && h->channels != 3))
+    fail(name, "expected an 8-bit grey image, got " + describeImage(*h));
+  return h->channels == 3;
+}
+
+// The video's frame size against the camera, before a frame is decoded.
+void checkVideoFrameSize(const cv::VideoCapture& video, const CameraIntrinsics& cam) {
+  const double w = video.get(cv::CAP_PROP_FRAME_WIDTH), h = video.get(cv::CAP_PROP_FRAME_HEIGHT);
+  if (w != cam.width || h != cam.height)
+    fail(kFramesAvi, "frames are " + numberText(w) + "x" + numberText(h) +
+                         ", meta.json camera is " + std::to_string(cam.width) + "x" +
+                         std::to_string(cam.height));
+}
+
 // Streams a CSV file with a fixed header, line by line, naming file and line in errors.
 class CsvReader {
  public:
@@ -488,7 +521,11 @@ class CsvReader {
       }
       if (firstEmptyLine_ != 0)
         fail(name_ + ":" + std::to_string(firstEmptyLine_), "empty line inside the file");
-      if (unterminated && dropUnterminatedLast_) return false;
+      if (unterminated) {
+        // The writer ends every row with a line end: a row without one was cut short.
+        unterminatedLine_ = line_;
+        if (dropUnterminatedLast_) return false;
+      }
       splitCommas(buf_, fields_);
       if (fields_.size() != columns_)
         fail(where(), "expected " + std::to_string(columns_) + " columns (" +
@@ -501,6 +538,14 @@ class CsvReader {
   }
 
   std::string where() const { return name_ + ":" + std::to_string(line_); }
+  // After the last next(): a warning when the last row had no line end, else "".
+  std::string unterminatedWarning() const {
+    if (unterminatedLine_ == 0) return "";
+    return name_ + ":" + std::to_string(unterminatedLine_) +
+           (dropUnterminatedLast_
+                ? ": the last row has no line end and was dropped (the writer was interrupted)"
+                : ": the last row has no line end (the file may have been cut short)");
+  }
   std::string where(size_t col) const { return where() + ": " + std::string(names_[col]); }
   int64_t line() const { return line_; }
 
@@ -560,6 +605,7 @@ class CsvReader {
   size_t columns_ = 0;
   int64_t line_ = 0;
   int64_t firstEmptyLine_ = 0;
+  int64_t unterminatedLine_ = 0;
 };
 
 // Appends rows to a CSV file; errors name the file.
@@ -817,6 +863,7 @@ Recording Recording::open(const std::string& dir, const RecordingOpenOptions& op
                                std::to_string(index) + " (indices run 0, 1, 2, ... in order)");
       rec.frameTimesNs_.push_back(csv.time(1, previous));
     }
+    if (std::string w = csv.unterminatedWarning(); !w.empty()) rec.warnings_.push_back(w);
   }
   {
     CsvReader csv(root / kSensorCsv, kSensorCsv, kSensorHeader, partial);
@@ -833,6 +880,7 @@ Recording Recording::open(const std::string& dir, const RecordingOpenOptions& op
                  numberText(kEulerToleranceDeg) + "; the quaternion is what is read)");
       rec.sensor_.push_back(s);
     }
+    if (std::string w = csv.unterminatedWarning(); !w.empty()) rec.warnings_.push_back(w);
   }
   if (fs::exists(root / kTruthCsv, ec)) {
     CsvReader csv(root / kTruthCsv, kTruthCsv, kTruthHeader, partial);
@@ -843,6 +891,7 @@ Recording Recording::open(const std::string& dir, const RecordingOpenOptions& op
       s.R_VW = csv.quaternion(1);
       rec.truth_.push_back(s);
     }
+    if (std::string w = csv.unterminatedWarning(); !w.empty()) rec.warnings_.push_back(w);
   }
 
   const int64_t rows = rec.frameCount();
@@ -864,6 +913,19 @@ Recording Recording::open(const std::string& dir, const RecordingOpenOptions& op
     const fs::path framesDir = root / kFramesDir;
     if (!fs::is_directory(framesDir, ec)) fail(std::string(kFramesDir) + "/", "missing folder");
     while (present < rows && fs::exists(framesDir / pngName(present), ec)) ++present;
+    // Every frame's header against the camera before any is decoded: a frame of another
+    // size or a huge one is refused here, colour frames (converted to grey) are reported.
+    int64_t colour = 0;
+    std::string firstColour;
+    for (int64_t i = 0; i < present; ++i) {
+      if (checkPngFrameHeader(framesDir / pngName(i), pngRelPath(i), rec.meta_.camera)) {
+        if (colour++ == 0) firstColour = pngRelPath(i);
+      }
+    }
+    if (colour > 0)
+      rec.warnings_.push_back(std::to_string(colour) + " of " + std::to_string(present) +
+                              " frames are colour images in a grey recording (first: " +
+                              firstColour + "); they are read converted to grey");
     if (!partial) {
       if (present < rows)
         fail(pngRelPath(present), "missing (frames.csv lists " + std::to_string(rows) + " frames)");
@@ -889,6 +951,7 @@ Recording Recording::open(const std::string& dir, const RecordingOpenOptions& op
                                  "video was finalised)"
                                : "cannot be opened");
     present = static_cast<int64_t>(std::llround(cap.get(cv::CAP_PROP_FRAME_COUNT)));
+    checkVideoFrameSize(cap, rec.meta_.camera);
     if (!partial && present != rows)
       fail(kFramesAvi,
            "has " + std::to_string(present) + " frames, frames.csv lists " + std::to_string(rows));
@@ -918,7 +981,7 @@ struct FrameReader::Impl {
       const std::string rel = pngRelPath(index);
       std::error_code ec;
       if (!fs::exists(dir / rel, ec)) fail(rel, "missing");
-      requireRegularFile(dir / rel, rel, kMaxPngBytes);
+      checkPngFrameHeader(dir / rel, rel, camera);
       cv::Mat image;
       try {
         image = cv::imread((dir / rel).string(), cv::IMREAD_UNCHANGED);
@@ -932,6 +995,7 @@ struct FrameReader::Impl {
       requireRegularFile(dir / kFramesAvi, kFramesAvi, kMaxVideoBytes);
       video.open((dir / kFramesAvi).string(), cv::CAP_FFMPEG);
       if (!video.isOpened()) fail(kFramesAvi, "cannot be opened");
+      checkVideoFrameSize(video, camera);
       nextVideoIndex = 0;
     }
     // Decoding forward is exact and cheap for a few frames; otherwise seek.

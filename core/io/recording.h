@@ -101,6 +101,9 @@ class Recording {
   const std::vector<SensorSample>& sensor() const { return sensor_; }
   const std::vector<TruthSample>& truth() const { return truth_; }  // may be empty
   int64_t frameCount() const { return static_cast<int64_t>(frameTimesNs_.size()); }
+  // What is readable but suspect, one line each naming the file: a CSV whose last row has no
+  // line end (cut short), colour frames in the grey recording. Readers print them.
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
   // Frame i, CV_8UC1; throws RecordingError for a missing, unreadable or wrong-sized image
   // and std::out_of_range for i outside [0, frameCount()). For an .avi this opens the video
@@ -113,6 +116,7 @@ class Recording {
   std::vector<int64_t> frameTimesNs_;
   std::vector<SensorSample> sensor_;
   std::vector<TruthSample> truth_;
+  std::vector<std::string> warnings_;
 };
 
 // Reads a recording's frames, keeping an .avi open so that reading in order decodes each

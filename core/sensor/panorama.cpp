@@ -10,7 +10,11 @@
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
+
+#include "core/util/bounded_file.h"
+#include "core/util/image_header.h"
 
 namespace vantage {
 
@@ -248,6 +252,24 @@ Panorama Panorama::load(const std::string& path) {
   if (!std::filesystem::exists(status)) throw PanoramaError(path + ": no such file");
   if (std::filesystem::is_directory(status))
     throw PanoramaError(path + ": is a directory, not an image");
+  // The header first: a file claiming a huge image is refused before the decoder
+  // allocates for it, and a FIFO or device is refused without blocking on it.
+  std::string why;
+  std::optional<ImageHeader> header;
+  try {
+    header = readImageFileHeader(path, kMaxPanoramaFileBytes, &why);
+  } catch (const FileReadError& e) {
+    throw PanoramaError(e.what());
+  }
+  if (!header) throw PanoramaError(path + ": cannot read image: " + why);
+  if (header->width != 2 * header->height)
+    throw PanoramaError(path + ": a panorama must be 2:1 (width = 2 x height), got " +
+                        describeImage(*header));
+  if (header->width > kMaxPanoramaWidthPx)
+    throw PanoramaError(path + ": the image is " + describeImage(*header) +
+                        ", more than the largest panorama read (" +
+                        std::to_string(kMaxPanoramaWidthPx) + "x" +
+                        std::to_string(kMaxPanoramaWidthPx / 2) + ")");
   enableOpenExr();
   cv::Mat image;
   try {

@@ -2,6 +2,7 @@
 // between world directions and panorama pixels (docs/conventions.md, "Panoramas").
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <stdexcept>
@@ -17,6 +18,11 @@ class PanoramaError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// The largest panorama read: 16384x8192 (134 M pixels; as float colour, 1.6 GB decoded).
+inline constexpr int kMaxPanoramaWidthPx = 16384;
+// The largest panorama file read, compressed.
+inline constexpr size_t kMaxPanoramaFileBytes = size_t{1} << 30;
 
 class Panorama {
  public:

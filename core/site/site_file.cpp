@@ -21,6 +21,7 @@
 #include "core/util/bounded_file.h"
 #include "core/util/bounded_json.h"
 #include "core/util/confined_path.h"
+#include "core/util/image_header.h"
 #include "core/util/json_pointer.h"
 #include "core/util/json_text.h"
 #include "core/util/message_text.h"
@@ -596,28 +597,6 @@ std::optional<int> readMatcher(const Node& m, SiteMatcher& out) {
   return static_cast<int>(*n);
 }
 
-// The fixed part of a PNG: signature, then the IHDR chunk (PNG spec 11.2.2).
-struct PngHeader {
-  uint32_t width = 0, height = 0;
-  int bitDepth = 0, colourType = 0;
-};
-
-std::optional<PngHeader> readPngHeader(const std::vector<uint8_t>& b) {
-  static const uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (b.size() < 33 || std::memcmp(b.data(), kSignature, 8) != 0) return std::nullopt;
-  auto be32 = [&b](size_t at) {
-    return (uint32_t(b[at]) << 24) | (uint32_t(b[at + 1]) << 16) | (uint32_t(b[at + 2]) << 8) |
-           uint32_t(b[at + 3]);
-  };
-  if (be32(8) != 13 || std::memcmp(b.data() + 12, "IHDR", 4) != 0) return std::nullopt;
-  PngHeader h;
-  h.width = be32(16);
-  h.height = be32(20);
-  h.bitDepth = b[24];
-  h.colourType = b[25];
-  return h;
-}
-
 void readTemplate(const Node& t, std::optional<int> n, cv::Mat& out) {
   const auto w = t.integer("width", 0, INT_MAX);
   const auto h = t.integer("height", 0, INT_MAX);
@@ -660,20 +639,21 @@ void readTemplate(const Node& t, std::optional<int> n, cv::Mat& out) {
 #endif
   if (!sizeOk) return;
   // Decode only what the header says is the expected small greyscale image.
-  const std::optional<PngHeader> header = readPngHeader(*png);
-  if (!header) {
+  const std::optional<ImageHeader> header =
+      readImageHeader(std::string_view(reinterpret_cast<const char*>(png->data()), png->size()));
+  if (!header || header->format != ImageFormat::kPng) {
     b64.fail("not a PNG image (no PNG signature and IHDR chunk)");
     return;
   }
-  if (header->width != static_cast<uint32_t>(*w) || header->height != static_cast<uint32_t>(*h)) {
+  if (header->width != *w || header->height != *h) {
     b64.fail("the PNG is " + std::to_string(header->width) + "x" + std::to_string(header->height) +
              ", the template says " + std::to_string(*w) + "x" + std::to_string(*h));
     return;
   }
-  if (header->bitDepth != 8 || header->colourType != 0) {
+  if (header->bitDepth != 8 || header->pngColourType != 0) {
     b64.fail("the PNG must be 8-bit greyscale (bit depth 8, colour type 0), got bit depth " +
              std::to_string(header->bitDepth) + ", colour type " +
-             std::to_string(header->colourType));
+             std::to_string(header->pngColourType));
     return;
   }
   cv::Mat img;

@@ -70,6 +70,23 @@ std::string readFileBounded(const std::string& path, size_t maxBytes) {
   return text;
 }
 
+std::string readFilePrefix(const std::string& path, size_t maxFileBytes, size_t prefixBytes) {
+  BoundedFd file(path, maxFileBytes);
+  std::string text(static_cast<size_t>(std::min<uint64_t>(file.size, prefixBytes)), '\0');
+  size_t got = 0;
+  while (got < text.size()) {
+    const ssize_t n = ::read(file.fd, text.data() + got, text.size() - got);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw FileReadError(path, std::string("cannot read: ") + std::strerror(errno));
+    }
+    if (n == 0) break;
+    got += static_cast<size_t>(n);
+  }
+  text.resize(got);
+  return text;
+}
+
 void checkRegularFile(const std::string& path, size_t maxBytes) { BoundedFd file(path, maxBytes); }
 
 }  // namespace vantage

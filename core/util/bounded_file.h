@@ -27,6 +27,10 @@ class FileReadError : public std::runtime_error {
 // than the limit of M").
 std::string readFileBounded(const std::string& path, size_t maxBytes);
 
+// At most the first prefixBytes of a regular file of at most maxFileBytes (errors as
+// readFileBounded): enough to read a header without reading the whole file.
+std::string readFilePrefix(const std::string& path, size_t maxFileBytes, size_t prefixBytes);
+
 // Throws FileReadError unless `path` names a regular file (after following symbolic links)
 // of at most maxBytes; for readers that stream the file themselves.
 void checkRegularFile(const std::string& path, size_t maxBytes);

@@ -13,6 +13,7 @@ vantage_add_test(core/util svg_plot util/svg_plot_test.cpp)
 vantage_add_test(core/util bounded_file util/bounded_file_test.cpp)
 vantage_add_test(core/util bounded_json util/bounded_json_test.cpp)
 vantage_add_test(core/util confined_path util/confined_path_test.cpp)
+vantage_add_test(core/util image_header util/image_header_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
 # its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
 set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS

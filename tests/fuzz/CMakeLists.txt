@@ -19,6 +19,7 @@ add_library(vantage_fuzz_core STATIC
   ${core}/util/bounded_json.cpp
   ${core}/util/clock.cpp
   ${core}/util/confined_path.cpp
+  ${core}/util/image_header.cpp
   ${core}/util/sha256.cpp
   ${core}/math/direction.cpp
   ${core}/math/rotation.cpp

@@ -97,5 +97,33 @@ TEST(ProjectSource, ARecordingOfAnotherCameraIsRefused) {
   EXPECT_NE(openProjectSource(settings, project, site), nullptr);
 }
 
+// What the recording reader finds suspect reaches the caller (the tool shows it).
+TEST(ProjectSource, ARecordingsWarningsAreHandedOn) {
+  test::TempDir dir;
+  RecordingMeta meta;
+  meta.camera = CameraIntrinsics::fromFov(320, 240, 51.0);
+  meta.source = "test";
+  {
+    RecordingWriter writer((dir / "rec").string(), meta);
+    writer.addSensor({0, Quat::Identity()});
+    writer.addFrame(0, cv::Mat(240, 320, CV_8UC1, cv::Scalar(90)));
+    writer.finish();
+  }
+  std::string csv = test::readText(dir / "rec" / "sensor.csv");
+  csv.pop_back();
+  test::writeText(dir / "rec" / "sensor.csv", csv);
+  SourceSettings settings;
+  settings.kind = SourceKind::kRecording;
+  settings.recordingPath = "rec";
+  Site site;
+  site.camera = meta.camera;
+  std::vector<std::string> warnings;
+  ASSERT_NE(openProjectSource(settings, (dir / "project.json").string(), site, {}, &warnings),
+            nullptr);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("sensor.csv:2: the last row has no line end"), std::string::npos)
+      << warnings[0];
+}
+
 }  // namespace
 }  // namespace vantage

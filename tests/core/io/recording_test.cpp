@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 #include "tests/core/recording_fixture.h"
@@ -395,6 +396,8 @@ TEST(Recording, PartialReadDropsACutLastLineAndMissingFrames) {
   const Recording rec = Recording::open(dir.string(), partial);
   EXPECT_EQ(rec.sensor().size(), w.sensor.size() - 1);
   EXPECT_EQ(rec.frameCount(), 5);
+  ASSERT_EQ(rec.warnings().size(), 1u);
+  EXPECT_THAT(rec.warnings()[0], HasSubstr(": the last row has no line end and was dropped"));
 }
 
 // Each bad input names its file, line and field.
@@ -443,19 +446,8 @@ TEST_F(RecordingBadInput, FilesThatAreNotRegularAreRefusedWithoutBlocking) {
     fs::rename(file(name), saved);
     ASSERT_EQ(::mkfifo(file(name).c_str(), 0600), 0) << name;
     const auto start = std::chrono::steady_clock::now();
-    std::string error;
-    if (std::string(name) == "frames/000003.png") {
-      const Recording rec = Recording::open(dir().string());
-      try {
-        rec.readFrame(3);
-        error = "(no error)";
-      } catch (const RecordingError& e) {
-        error = e.what();
-      }
-    } else {
-      error = openError(dir());
-    }
-    EXPECT_EQ(error, std::string(name) + ": not a regular file");
+    // open() reads every frame's header, so a FIFO frame is refused there too.
+    EXPECT_EQ(openError(dir()), std::string(name) + ": not a regular file");
     EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2)) << name;
     fs::remove(file(name));
     fs::rename(saved, file(name));
@@ -565,17 +557,42 @@ TEST_F(RecordingBadInput, MissingFiles) {
   EXPECT_THAT(openError(tmp_ / "nowhere"), HasSubstr("no such folder"));
 }
 
+// open() reads every frame's header: a frame of another size is refused before decoding,
+// one whose header claims a huge image before anything is allocated for it.
 TEST_F(RecordingBadInput, WrongImageSize) {
   cv::imwrite(file("frames/000002.png").string(), frameImage(2, 32, 24));
-  const Recording rec = Recording::open(dir().string());  // open() checks frame 0 only
-  try {
-    rec.readFrame(2);
-    FAIL() << "no error";
-  } catch (const RecordingError& e) {
-    EXPECT_STREQ(e.what(), "frames/000002.png: image is 32x24, meta.json camera is 64x48");
-  }
-  cv::imwrite(file("frames/000000.png").string(), frameImage(0, 32, 24));
-  EXPECT_EQ(openError(dir()), "frames/000000.png: image is 32x24, meta.json camera is 64x48");
+  EXPECT_EQ(openError(dir()), "frames/000002.png: image is 32x24, meta.json camera is 64x48");
+  std::string png = test::readText(file("frames/000002.png"));
+  png.replace(16, 8, std::string("\x00\x01\x86\xA0\x00\x01\x86\xA0", 8));  // 100000x100000
+  test::writeText(file("frames/000002.png"), png);
+  EXPECT_EQ(openError(dir()),
+            "frames/000002.png: image is 100000x100000, meta.json camera is 64x48");
+  cv::Mat sixteen;
+  frameImage(2).convertTo(sixteen, CV_16U, 256);
+  cv::imwrite(file("frames/000002.png").string(), sixteen);
+  EXPECT_EQ(openError(dir()),
+            "frames/000002.png: expected an 8-bit grey image, got PNG 64x48, 16-bit grey");
+}
+
+// Readable but suspect: a colour frame (read as grey) and a CSV whose last row has no line
+// end open with a warning naming the file.
+TEST_F(RecordingBadInput, ColourFramesAndAnUnterminatedLastRowAreWarnedAbout) {
+  EXPECT_TRUE(Recording::open(dir().string()).warnings().empty());
+  cv::Mat colour;
+  cv::cvtColor(frameImage(3, 64, 48), colour, cv::COLOR_GRAY2BGR);
+  cv::imwrite(file("frames/000003.png").string(), colour);
+  std::string sensor = test::readText(file("sensor.csv"));
+  sensor.pop_back();  // the last '\n'
+  test::writeText(file("sensor.csv"), sensor);
+  const Recording rec = Recording::open(dir().string());
+  const int64_t lastLine = static_cast<int64_t>(rec.sensor().size()) + 1;
+  EXPECT_THAT(rec.warnings(),
+              ::testing::ElementsAre(
+                  "sensor.csv:" + std::to_string(lastLine) +
+                      ": the last row has no line end (the file may have been cut short)",
+                  "1 of 6 frames are colour images in a grey recording (first: "
+                  "frames/000003.png); they are read converted to grey"));
+  EXPECT_EQ(cv::norm(rec.readFrame(3), frameImage(3, 64, 48), cv::NORM_INF), 0);
 }
 
 TEST_F(RecordingBadInput, FrameFilesAgainstFramesCsv) {
@@ -586,6 +603,11 @@ TEST_F(RecordingBadInput, FrameFilesAgainstFramesCsv) {
   EXPECT_EQ(openError(dir()), "frames/000006.png: not listed in frames.csv (it lists 6 frames)");
   fs::remove(file("frames/000006.png"));
   test::writeText(file("frames/000004.png"), "not a png");
+  EXPECT_EQ(openError(dir()),
+            "frames/000004.png: not a PNG, JPEG or OpenEXR image (unrecognised signature)");
+  // A good header on bad data passes open() and is refused when the frame is read.
+  std::string png = test::readText(file("frames/000003.png"));
+  test::writeText(file("frames/000004.png"), png.substr(0, 40));
   EXPECT_EQ(openError(dir()), "(no error)");
   EXPECT_THROW(Recording::open(dir().string()).readFrame(4), RecordingError);
 }

@@ -1,8 +1,10 @@
 #include "core/sensor/panorama.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -12,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
+#include <vector>
 
 #include "tests/core/test_random.h"
 
@@ -260,6 +263,29 @@ TEST(Panorama, LoadsPngAndJpeg) {
   const Panorama pj = Panorama::load(jpg);
   EXPECT_EQ(pj.width(), 128);
   EXPECT_NEAR(cv::mean(pj.grey())[0], 90, 2);
+}
+
+// A file's header is read before it is decoded: a claimed huge image is refused before
+// anything is allocated for it, a FIFO without waiting for a writer.
+TEST(Panorama, HugeClaimsAndNonFilesAreRefusedBeforeDecoding) {
+  const ScratchDir dir("huge");
+  std::vector<uint8_t> png;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(8, 16, CV_8UC1, cv::Scalar(7)), png));
+  const uint8_t w[4] = {0x00, 0x01, 0x86, 0xA0}, h[4] = {0x00, 0x00, 0xC3, 0x50};  // 100000x50000
+  std::copy(w, w + 4, png.begin() + 16);
+  std::copy(h, h + 4, png.begin() + 20);
+  const std::string huge = dir.file("huge.png");
+  std::ofstream(huge, std::ios::binary)
+      .write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  std::string msg = panoramaErrorOf([&] { Panorama::load(huge); });
+  EXPECT_NE(msg.find(huge), std::string::npos) << msg;
+  EXPECT_NE(msg.find("100000x50000"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("largest panorama read (16384x8192)"), std::string::npos) << msg;
+
+  const std::string fifo = dir.file("pano.png");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  msg = panoramaErrorOf([&] { Panorama::load(fifo); });
+  EXPECT_NE(msg.find(fifo + ": not a regular file"), std::string::npos) << msg;
 }
 
 TEST(Panorama, ErrorsNameTheFile) {
