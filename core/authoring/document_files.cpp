@@ -1,10 +1,16 @@
 #include "core/authoring/document_files.h"
 
+#include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
 
 #include "core/site/site_file.h"
 #include "core/util/bounded_file.h"
+#include "core/util/bounded_json.h"
+#include "core/util/file_lock.h"
 
 namespace vantage {
 
@@ -12,19 +18,28 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// How long a save waits for another writer of the file (vantage-site) to finish.
+constexpr std::chrono::milliseconds kSaveLockWait{2000};
+
 // A project file says so in its "format"; anything else is read as a site file (whose
-// loader then names what is wrong with it). Project files are small: a larger file, or one
-// that is not a regular file, is not one.
+// loader then names what is wrong with it). A file too large for a project that names the
+// project format near its start is taken as one, so that the project reader says it is too
+// large (a site file says "vantage-site" instead).
 bool looksLikeProject(const std::string& path) {
-  constexpr size_t kLargestProjectBytes = 1 << 20;
+  constexpr size_t kLargestProjectBytes = size_t{1} << 20;
   std::string text;
   try {
     text = readFileBounded(path, kLargestProjectBytes);
   } catch (const FileReadError&) {
-    return false;
+    try {
+      return readFilePrefix(path, SIZE_MAX, 4096).find("\"vantage-project\"") != std::string::npos;
+    } catch (const FileReadError&) {
+      return false;  // not a regular file: the site loader says so
+    }
   }
-  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
-  return doc.is_object() && doc.contains("format") && doc["format"] == "vantage-project";
+  const std::optional<nlohmann::json> doc = parseJsonBounded(text, JsonLimits{}, nullptr);
+  return doc && doc->is_object() && doc->contains("format") &&
+         (*doc)["format"] == "vantage-project";
 }
 
 std::string relativeTo(const std::string& path, const std::string& baseFile) {
@@ -57,6 +72,7 @@ OpenedFiles DocumentFiles::read(const std::string& path) {
     f.project.name = fs::path(f.sitePath).stem().string();
     f.project.sitePath = fs::path(f.sitePath).filename().string();
   }
+  f.siteStamp = fileStampOf(f.sitePath);
   f.site = loadSite(f.sitePath);
   return f;
 }
@@ -66,6 +82,7 @@ DocumentFiles::DocumentFiles(OpenedFiles files, RecentFiles& recent)
       project_(std::move(files.project)),
       projectPath_(std::move(files.projectPath)),
       sitePath_(std::move(files.sitePath)),
+      siteStamp_(files.siteStamp),
       document_(std::move(files.site)) {
   autosavedRevision_ = document_.revision();
   recovery_ = findRecovery(sitePath_, &recoveryProblem_);
@@ -92,7 +109,17 @@ std::string DocumentFiles::title() const {
 
 Status DocumentFiles::save() {
   const Status written = attempt([&] {
+    // The lock keeps out vantage-site and other tools while the file is written; the stamp
+    // catches a save by one of them since this document was read.
+    const FileLock lock(sitePath_, kSaveLockWait);
+    if (fileStampOf(sitePath_) != siteStamp_)
+      throw std::runtime_error(
+          sitePath_ +
+          ": changed on disk by another program since it was opened here; not saved over "
+          "it. Save site as... keeps this work under another name; reopening the file shows "
+          "the other change");
     saveSite(site(), sitePath_);
+    siteStamp_ = fileStampOf(sitePath_);
     if (!projectPath_.empty() && projectChanged_) saveProject(project_, projectPath_);
   });
   if (!written) return written;
@@ -106,7 +133,11 @@ Status DocumentFiles::save() {
 
 Status DocumentFiles::saveSiteAs(const std::string& sitePath) {
   const std::string absolute = fs::absolute(sitePath).lexically_normal().string();
-  const Status written = attempt([&] { saveSite(site(), absolute); });
+  const Status written = attempt([&] {
+    const FileLock lock(absolute, kSaveLockWait);
+    saveSite(site(), absolute);
+    siteStamp_ = fileStampOf(absolute);
+  });
   if (!written) return written;
   const std::string old = sitePath_;
   sitePath_ = absolute;
@@ -137,7 +168,10 @@ Status DocumentFiles::exportSite(const std::string& path) const {
   std::error_code ec;
   fs::remove(probe, ec);
   if (!problems.empty()) return Failure{SiteFileError(target, std::move(problems)).what()};
-  return attempt([&] { saveSite(site(), target); });
+  return attempt([&] {
+    const FileLock lock(target, kSaveLockWait);
+    saveSite(site(), target);
+  });
 }
 
 void DocumentFiles::setSourceSettings(const SourceSettings& settings) {

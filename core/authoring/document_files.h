@@ -12,6 +12,7 @@
 #include "core/authoring/recent_files.h"
 #include "core/authoring/recovery_file.h"
 #include "core/site/site_document.h"
+#include "core/util/file_stamp.h"
 
 namespace vantage {
 
@@ -21,6 +22,7 @@ struct OpenedFiles {
   std::string projectPath;  // absolute; "" for a bare site
   std::string sitePath;     // absolute
   Site site;
+  std::optional<FileStamp> siteStamp;  // the site file's version that was read
 };
 
 class DocumentFiles {
@@ -76,6 +78,7 @@ class DocumentFiles {
   RecentFiles& recent_;
   Project project_;
   std::string projectPath_, sitePath_;
+  std::optional<FileStamp> siteStamp_;  // the version on disk this document was read or saved as
   bool projectChanged_ = false;
   SiteDocument document_;
   std::optional<RecoveredWork> recovery_;

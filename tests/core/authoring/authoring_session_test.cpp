@@ -5,8 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include "core/authoring/recovery_file.h"
 #include "core/site/site_file.h"
+#include "core/util/file_lock.h"
 #include "tests/core/demo_project_fixture.h"
 
 namespace vantage {
@@ -252,6 +255,65 @@ TEST(AuthoringSession, AssistantFindsThetaSVFromVerticesClickedAtSeveralOrientat
   EXPECT_NEAR(s.site().calibration.thetaST0Deg(), fit.calibration.thetaST0Deg(), 1e-9);
   s.undo();  // one step
   EXPECT_NEAR(s.site().calibration.thetaSVDeg, 0.0, 1e-12);
+}
+
+// Two writers of one site: the tool's save takes the site's lock (vantage-site's), and does
+// not save over a version another program saved since the tool read it.
+TEST(AuthoringSession, SaveNeitherOverwritesAnotherWritersChangeNorWritesUnderItsLock) {
+  TempDir dir;
+  test::useStateDir(dir);
+  const std::string project = test::copyDemoProject(dir);
+  AuthoringSession s(pausedOptions());
+  ASSERT_TRUE(s.open(project));
+  const std::string sitePath = s.files().sitePath();
+  stepTo(s, 3);
+  ASSERT_TRUE(s.calibration().capture());
+  s.calibration().nudgeThetaSV(0.2);
+  ASSERT_TRUE(s.files().dirty());
+  {
+    const FileLock other(sitePath, std::chrono::milliseconds(0));  // another writer, busy
+    const Status refused = s.files().save();
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.why().find("being written by another process"), std::string::npos)
+        << refused.why();
+  }
+  ASSERT_TRUE(s.files().save());
+  const double savedThetaDeg = loadSite(sitePath).calibration.thetaSVDeg;
+  EXPECT_NEAR(savedThetaDeg, s.site().calibration.thetaSVDeg, 1e-9);
+
+  // Another program changes the file; the tool's next save refuses and keeps its own work.
+  Site theirs = loadSite(sitePath);
+  theirs.notes = "saved by vantage-site";
+  saveSite(theirs, sitePath);
+  s.calibration().nudgeThetaSV(0.1);
+  ASSERT_TRUE(s.files().dirty());
+  const Status stale = s.files().save();
+  ASSERT_FALSE(stale);
+  EXPECT_NE(stale.why().find("changed on disk by another program"), std::string::npos)
+      << stale.why();
+  EXPECT_EQ(loadSite(sitePath).notes, "saved by vantage-site");
+  EXPECT_TRUE(s.files().dirty());
+  const std::string mine = (dir / "mine.json").string();
+  ASSERT_TRUE(s.files().saveSiteAs(mine));
+  EXPECT_NEAR(loadSite(mine).calibration.thetaSVDeg, s.site().calibration.thetaSVDeg, 1e-9);
+  s.calibration().nudgeThetaSV(0.1);
+  EXPECT_TRUE(s.files().save());  // its own file now, saved by itself last
+}
+
+// A project too large to read is said to be one, not "not a Vantage site file".
+TEST(AuthoringSession, AnOversizedProjectIsReportedAsAProject) {
+  TempDir dir;
+  test::useStateDir(dir);
+  const std::string project = test::copyDemoProject(dir);
+  std::string text = test::readText(project);
+  text.insert(text.rfind('}'), ", \"padding\": \"" + std::string(size_t{1} << 20, 'x') + "\"");
+  test::writeText(project, text);
+  AuthoringSession s(pausedOptions());
+  const Status opened = s.open(project);
+  ASSERT_FALSE(opened);
+  EXPECT_NE(opened.why().find(project), std::string::npos) << opened.why();
+  EXPECT_NE(opened.why().find("bytes"), std::string::npos) << opened.why();
+  EXPECT_EQ(opened.why().find("site file"), std::string::npos) << opened.why();
 }
 
 TEST(AuthoringSession, OpensABareSiteFileOnTheDefaultSimulator) {
