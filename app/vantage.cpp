@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/authoring/authoring_session.h"
+#include "core/util/message_text.h"
 #include "ui/frame_texture.h"
 #include "ui/landmark_thumbnails.h"
 #include "ui/vantage_ui.h"
@@ -142,7 +143,7 @@ int main(int argc, char** argv) {
   ImGui_ImplOpenGL3_Init("#version 330 core");
 
   if (const Status opened = session.open(file.empty() ? demoProject() : file); !opened) {
-    std::fprintf(stderr, "vantage: %s\n", opened.why().c_str());
+    std::fprintf(stderr, "vantage: %s\n", vantage::terminalSafe(opened.why()).c_str());
     if (scripted) return 1;
     session.messages().report(opened.why());
   }
@@ -229,7 +230,8 @@ int main(int argc, char** argv) {
     }
     if (scripted && !hasFrame && nowSec() - startSec > 60.0) {
       std::fprintf(stderr, "vantage: the source gave no frame in 60 s: %s\n",
-                   session.isOpen() ? session.source().error().c_str() : "nothing open");
+                   session.isOpen() ? vantage::terminalSafe(session.source().error()).c_str()
+                                    : "nothing open");
       exitCode = 1;
       break;
     }

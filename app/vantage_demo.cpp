@@ -10,6 +10,7 @@
 #include "core/runtime/registration_error.h"
 #include "core/sensor/sensor_track.h"
 #include "core/sim/simulator.h"
+#include "core/util/message_text.h"
 #include "core/vision/landmark_selector.h"
 
 using namespace vantage;
@@ -106,7 +107,7 @@ int main(int argc, char** argv) {
                 static_cast<long long>(compensator.stats().updates));
     return 0;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "vantage-demo: %s\n", e.what());
+    std::fprintf(stderr, "vantage-demo: %s\n", terminalSafe(e.what()).c_str());
     return 1;
   }
 }

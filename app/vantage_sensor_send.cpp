@@ -19,6 +19,7 @@
 
 #include "core/io/live_source.h"
 #include "core/io/recording.h"
+#include "core/util/message_text.h"
 
 using namespace vantage;
 
@@ -119,6 +120,9 @@ int run(int argc, char** argv) {
   }
 
   const Recording recording = Recording::open(recordingDir, {});
+  for (const std::string& w : recording.warnings())
+    std::fprintf(stderr, "vantage-sensor-send: warning: %s: %s\n",
+                 terminalSafe(recordingDir).c_str(), terminalSafe(w).c_str());
   const std::vector<SensorSample>& samples = recording.sensor();
   if (samples.empty()) throw UsageError(recordingDir + ": the recording has no sensor samples");
   checkReplayLength(recordingDir, samples, speed);
@@ -200,10 +204,10 @@ int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "vantage-sensor-send: error: %s\n", e.what());
+    std::fprintf(stderr, "vantage-sensor-send: error: %s\n", terminalSafe(e.what()).c_str());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "vantage-sensor-send: error: %s\n", e.what());
+    std::fprintf(stderr, "vantage-sensor-send: error: %s\n", terminalSafe(e.what()).c_str());
     return 1;
   }
 }

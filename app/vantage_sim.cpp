@@ -13,6 +13,7 @@
 #include "app/cli_common.h"
 #include "core/io/recording.h"
 #include "core/sim/simulator.h"
+#include "core/util/message_text.h"
 
 using namespace vantage;
 
@@ -130,13 +131,13 @@ int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const PanoramaError& e) {
-    std::fprintf(stderr, "vantage-sim: error: panorama: %s\n", e.what());
+    std::fprintf(stderr, "vantage-sim: error: panorama: %s\n", terminalSafe(e.what()).c_str());
     return 1;
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "vantage-sim: error: %s\n", e.what());
+    std::fprintf(stderr, "vantage-sim: error: %s\n", terminalSafe(e.what()).c_str());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "vantage-sim: error: %s\n", e.what());
+    std::fprintf(stderr, "vantage-sim: error: %s\n", terminalSafe(e.what()).c_str());
     return 1;
   }
 }

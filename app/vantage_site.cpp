@@ -52,6 +52,9 @@ bool sameCamera(const CameraIntrinsics& a, const CameraIntrinsics& b) {
 
 Recording openRecordingFor(const Site& site, const std::string& dir) {
   Recording rec = Recording::open(dir);
+  for (const std::string& w : rec.warnings())
+    std::fprintf(stderr, "vantage-site: warning: %s: %s\n", terminalSafe(dir).c_str(),
+                 terminalSafe(w).c_str());
   if (!sameCamera(rec.meta().camera, site.camera))
     throw CliError("the recording's camera (" + describeCamera(rec.meta().camera) +
                    ") differs from the site's (" + describeCamera(site.camera) + ")");
@@ -514,7 +517,7 @@ int main(int argc, char** argv) {
     if (doc.dirty()) saveSite(doc.site(), site);
     return 0;
   } catch (const std::exception& e) {  // SiteFileError, RecordingError, CliError...
-    std::fprintf(stderr, "vantage-site: %s\n", e.what());
+    std::fprintf(stderr, "vantage-site: %s\n", terminalSafe(e.what()).c_str());
   }
   return 1;
 }

@@ -19,6 +19,7 @@
 #include "core/util/atomic_file.h"
 #include "core/util/bounded_file.h"
 #include "core/util/bounded_json.h"
+#include "core/util/message_text.h"
 #include "core/vision/wireframe.h"
 #include "core/vision/wireframe_alignment.h"
 
@@ -247,8 +248,9 @@ int runRefine(const std::string& tracePath, const std::string& panoPath, const s
     for (size_t i = 0; i + 1 < d.size(); ++i) {
       fits.push_back(fitEdge(grey, t, d[i], d[i + 1], searchPx));
       const CircleFit& f = fits.back();
-      std::printf("%-28s seg %zu: %s, %d/%d edge points, rms %.2f px\n", p.label.c_str(), i,
-                  f.ok ? "fitted" : "NOT FITTED (kept as traced)", f.inliers, f.tried, f.rmsPx);
+      std::printf("%-28s seg %zu: %s, %d/%d edge points, rms %.2f px\n",
+                  terminalSafe(p.label).c_str(), i, f.ok ? "fitted" : "NOT FITTED (kept as traced)",
+                  f.inliers, f.tried, f.rmsPx);
     }
     std::vector<Vec3> refined = d;
     for (size_t i = 0; i < d.size(); ++i) {
@@ -473,7 +475,7 @@ int main(int argc, char** argv) {
     if (*cmdCheck) return runCheck(model, pano, views, azimuthOffsetDeg, pitchOffsetDeg, saveDir);
     if (*cmdExport) return runExport(pano, out, u0, v0, width, height, zoom, trace, gridPx);
   } catch (const std::exception& e) {
-    std::cerr << "vantage-trace: " << e.what() << "\n";
+    std::cerr << "vantage-trace: " << terminalSafe(e.what()) << "\n";
     return 1;
   }
   return 0;

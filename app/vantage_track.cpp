@@ -14,6 +14,7 @@
 #include "core/sim/simulator.h"
 #include "core/site/site_file.h"
 #include "core/util/atomic_file.h"
+#include "core/util/message_text.h"
 
 using namespace vantage;
 using cli::UsageError;
@@ -118,6 +119,9 @@ int run(int argc, char** argv) {
     source = std::move(simulator);
   } else {
     Recording recording = Recording::open(recordingDir);  // RecordingError names the file
+    for (const std::string& w : recording.warnings())
+      std::fprintf(stderr, "vantage-track: warning: %s: %s\n", terminalSafe(recordingDir).c_str(),
+                   terminalSafe(w).c_str());
     sourceName = "recording " + recordingDir;
     if (recording.sensor().empty())
       throw ReplayError("recording " + recordingDir +
@@ -195,16 +199,16 @@ int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "vantage-track: error: %s\n", e.what());
+    std::fprintf(stderr, "vantage-track: error: %s\n", terminalSafe(e.what()).c_str());
     return 2;
   } catch (const RunProblem& e) {
-    std::fprintf(stderr, "vantage-track: error: %s\n", e.what());
+    std::fprintf(stderr, "vantage-track: error: %s\n", terminalSafe(e.what()).c_str());
     return 3;
   } catch (const PanoramaError& e) {
-    std::fprintf(stderr, "vantage-track: error: panorama: %s\n", e.what());
+    std::fprintf(stderr, "vantage-track: error: panorama: %s\n", terminalSafe(e.what()).c_str());
     return 1;
   } catch (const std::exception& e) {  // SiteFileError, RecordingError, ReplayError...
-    std::fprintf(stderr, "vantage-track: error: %s\n", e.what());
+    std::fprintf(stderr, "vantage-track: error: %s\n", terminalSafe(e.what()).c_str());
     return 1;
   }
 }

@@ -1,5 +1,6 @@
 #include <cmath>
 
+#include "core/util/message_text.h"
 #include "ui/panels.h"
 
 namespace vantage::ui {
@@ -48,7 +49,8 @@ void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) 
       ImGui::Text("captured %d samples, spread %.4f deg", (*c)->average.count,
                   (*c)->average.spreadDeg);
     else
-      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "capture failed: %s", c->why().c_str());
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "capture failed: %s",
+                         displaySafe(c->why()).c_str());
   }
 
   ImGui::Separator();

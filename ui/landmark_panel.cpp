@@ -1,6 +1,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/util/message_text.h"
 #include "ui/actions.h"
 #include "ui/panels.h"
 
@@ -127,9 +128,12 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
       ImGui::Dummy(ImVec2(kThumb, kThumb));
     ImGui::SameLine();
     ImGui::BeginGroup();
-    if (ImGui::Selectable(lm.label.empty() ? "(no label)" : lm.label.c_str(), selected, 0,
-                          ImVec2(120, 0)))
-      editor.select(lm.id);
+    // The label is file text: escaped, and its ImGui id is the landmark's ("##" in a label
+    // would otherwise change it).
+    const std::string shown =
+        (lm.label.empty() ? std::string("(no label)") : terminalSafe(lm.label)) + "###landmark" +
+        std::to_string(lm.id);
+    if (ImGui::Selectable(shown.c_str(), selected, 0, ImVec2(120, 0))) editor.select(lm.id);
     ImGui::SameLine();
     ImGui::TextDisabled("#%d az %.1f el %.1f", lm.id, directionAzimuthDeg(lm.directionC0),
                         directionElevationDeg(lm.directionC0));

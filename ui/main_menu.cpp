@@ -1,6 +1,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/util/message_text.h"
 #include "ui/actions.h"
 #include "ui/panels.h"
 
@@ -23,7 +24,8 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
     if (ImGui::MenuItem("Open...", "Ctrl+O")) view.openDialog = true;
     if (ImGui::BeginMenu("Open recent", !session.recentFiles().paths().empty())) {
       for (const std::string& p : session.recentFiles().paths())
-        if (ImGui::MenuItem(p.c_str())) session.unsavedWork().requestOpen(p);
+        if (ImGui::MenuItem((terminalSafe(p) + "###" + p).c_str()))
+          session.unsavedWork().requestOpen(p);
       ImGui::EndMenu();
     }
     if (ImGui::MenuItem("Save", "Ctrl+S", false, session.isOpen())) session.trySave();

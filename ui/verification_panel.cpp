@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "core/util/message_text.h"
 #include "ui/actions.h"
 #include "ui/panels.h"
 
@@ -142,7 +143,7 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
       const LandmarkObservation& o = *row.obs;
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
-      ImGui::Text("%s", row.label.c_str());
+      ImGui::Text("%s", terminalSafe(row.label).c_str());
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(!o.visible   ? "out of view"
                              : o.used     ? "used"

@@ -1,5 +1,7 @@
 #include "core/authoring/authoring_session.h"
 
+#include "core/util/message_text.h"
+
 namespace vantage {
 
 namespace {
@@ -69,11 +71,14 @@ void AuthoringSession::openReporting(const std::string& path) {
   if (!opened) messages_.report(opened.why());
 }
 
-std::string AuthoringSession::title() const { return isOpen() ? files().title() : "Vantage"; }
+std::string AuthoringSession::title() const {
+  return isOpen() ? terminalSafe(files().title()) : "Vantage";
+}
 
 void AuthoringSession::update(double nowSec) {
   if (!isOpen()) return;
   if (const std::optional<FeedStep> step = source().takeNewest()) verification().onFrame(*step);
+  for (const std::string& w : source().takeWarnings()) messages_.report("warning: " + w);
   verification().poll();
   messages_.check(files().autosave(nowSec, options_.autosaveIntervalSec), "autosave failed");
 }

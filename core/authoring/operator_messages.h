@@ -7,12 +7,14 @@
 #include <vector>
 
 #include "core/authoring/action_result.h"
+#include "core/util/message_text.h"
 
 namespace vantage {
 
 class OperatorMessages {
  public:
-  void report(std::string message) { messages_.push_back(std::move(message)); }
+  // Messages quote file text (names, paths, bad values): control characters are escaped.
+  void report(const std::string& message) { messages_.push_back(displaySafe(message)); }
   // Reports a failed result as "context: why"; true when it succeeded.
   template <typename T>
   bool check(const Result<T>& result, const std::string& context) {

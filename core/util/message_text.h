@@ -61,6 +61,16 @@ inline std::string terminalSafe(std::string_view text) {
   return out;
 }
 
+// Text from a file for a window (the tool's messages, labels, titles): as terminalSafe, but
+// line ends stay, for messages that list one problem a line.
+inline std::string displaySafe(std::string_view text) {
+  std::string out;
+  size_t from = 0;
+  for (size_t nl; (nl = text.find('\n', from)) != std::string_view::npos; from = nl + 1)
+    out += terminalSafe(text.substr(from, nl - from)) + "\n";
+  return out + terminalSafe(text.substr(from));
+}
+
 inline std::string numberText(double v) {
   char buf[40];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);

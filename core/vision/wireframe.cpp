@@ -245,6 +245,8 @@ std::string typeName(int type) {
   }
 }
 
+constexpr size_t kMaxAccessorElements = size_t{1} << 24;
+
 struct ElementsView {
   const unsigned char* data = nullptr;  // null: all zeros (accessor without bufferView)
   size_t stride = 0;
@@ -267,6 +269,12 @@ ElementsView viewAccessor(const tinygltf::Model& model, int index, int expectedT
                          typeName(acc.type) + " of " + componentName(acc.componentType));
   }
   if (acc.sparse.isSparse) throw WireframeError(at + "sparse accessors are not supported");
+  // An accessor without a bufferView is all zeros of any count the file claims: bound it
+  // before anything is allocated for it (a model of 16 M vertices is far past any site's).
+  if (acc.count > kMaxAccessorElements) {
+    throw WireframeError(at + "count " + std::to_string(acc.count) + " is more than " +
+                         std::to_string(kMaxAccessorElements) + " elements");
+  }
   ElementsView view;
   view.count = acc.count;
   const size_t elementBytes =

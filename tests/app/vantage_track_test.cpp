@@ -165,6 +165,29 @@ TEST_F(VantageTrackTest, BadInputGivesClearErrors) {
   EXPECT_NE(r.output.find("sensor"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("nosensor"), std::string::npos) << r.output;
 
+  // A recording that is readable but suspect: warned about on stderr, and text from files
+  // (here the folder's name, with a terminal escape sequence) printed escaped.
+  const fs::path cut = dir_ / "cut\x1b[2J";
+  fs::copy(rec, cut, fs::copy_options::recursive);
+  {
+    std::string csv = readText(cut / "sensor.csv");
+    csv.pop_back();  // the last row's line end
+    std::ofstream(cut / "sensor.csv", std::ios::binary) << csv;
+  }
+  // (The resized site makes the run stop after the recording is opened.)
+  r = track("--site " + (dir_ / "resized.site.json").string() + " --recording '" + cut.string() +
+            "' --out " + out);
+  EXPECT_NE(r.output.find("camera mismatch"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("vantage-track: warning: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cut\\x1b[2J: sensor.csv:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the last row has no line end"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find('\x1b'), std::string::npos) << "raw escape in the output";
+  fs::remove_all(cut / "meta.json");
+  r = track("--site " + sitePath() + " --recording '" + cut.string() + "' --out " + out);
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("cut\\x1b[2J"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find('\x1b'), std::string::npos) << "raw escape in the error";
+
   // Bad flags.
   r = track("--site " + sitePath() + " --recording " + rec + " --out " + out + " --mode fast");
   EXPECT_EQ(r.exitCode, 2);

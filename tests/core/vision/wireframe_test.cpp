@@ -413,6 +413,14 @@ TEST(Wireframe, MalformedInputsAreRejectedWithTheirPlace) {
   writeText(dir.file("count.gltf"), shortView.dump());
   expectError(dir.file("count.gltf"), {"accessors[0]", "run past the end"});
 
+  // Without a bufferView an accessor is zeros of its count: a huge count is refused, not
+  // allocated.
+  json zeros = cube.document();
+  zeros["accessors"][0].erase("bufferView");
+  zeros["accessors"][0]["count"] = 1000000000000;
+  writeText(dir.file("zeros.gltf"), zeros.dump());
+  expectError(dir.file("zeros.gltf"), {"accessors[0]", "count 1000000000000", "more than"});
+
   json badMesh = cube.document();
   badMesh["nodes"][0]["mesh"] = 3;
   writeText(dir.file("mesh.gltf"), badMesh.dump());
