@@ -20,6 +20,7 @@
 #include "core/sensor/sensor_track.h"
 #include "core/site/site_document.h"
 #include "core/site/site_file.h"
+#include "core/site/site_warnings.h"
 #include "core/util/clock.h"
 #include "core/util/file_lock.h"
 #include "core/util/message_text.h"
@@ -276,9 +277,13 @@ int main(int argc, char** argv) {
     if (*cmdValidate) {
       const std::vector<SiteProblem> problems = validateSite(site);
       for (const SiteProblem& p : problems)
-        std::printf("%s: %s\n", site.c_str(), p.toString().c_str());
+        std::printf("%s: %s\n", terminalSafe(site).c_str(), terminalSafe(p.toString()).c_str());
       if (!problems.empty()) return 1;
-      std::printf("%s: valid\n", site.c_str());
+      // Valid, but it may track poorly: said, and still valid (exit 0).
+      for (const SiteWarning& w : siteWarnings(loadSite(site)))
+        std::printf("%s: warning: %s\n", terminalSafe(site).c_str(),
+                    terminalSafe(w.toString()).c_str());
+      std::printf("%s: valid\n", terminalSafe(site).c_str());
       return 0;
     }
 

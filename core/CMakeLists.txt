@@ -56,6 +56,8 @@ add_library(vantage_core STATIC
   runtime/drift_compensator.h
   runtime/drift_corrector.cpp
   runtime/drift_corrector.h
+  runtime/observation_reason.cpp
+  runtime/observation_reason.h
   runtime/registration_error.cpp
   runtime/registration_error.h
   io/dataset_import.cpp
@@ -80,6 +82,8 @@ add_library(vantage_core STATIC
   site/site_document.h
   site/site_file.cpp
   site/site_file.h
+  site/site_warnings.cpp
+  site/site_warnings.h
   calibration/calibration_assistant.cpp
   calibration/calibration_assistant.h
   calibration/calibration_correspondences.cpp

@@ -1,6 +1,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/site/site_warnings.h"
 #include "core/util/message_text.h"
 #include "ui/actions.h"
 #include "ui/panels.h"
@@ -102,8 +103,11 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
       ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", exportError_.c_str());
     if (ImGui::Button("Export") || enter) {
       if (const Status exported = session.files().exportSite(exportPath_)) {
-        session.messages().report(std::string("exported ") + exportPath_ + " (" +
-                                  std::to_string(session.site().landmarks.size()) + " landmarks)");
+        std::string done = std::string("exported ") + exportPath_ + " (" +
+                           std::to_string(session.site().landmarks.size()) + " landmarks)";
+        for (const SiteWarning& w : siteWarnings(session.site()))
+          done += "\nwarning: " + w.toString();
+        session.messages().report(done);
         ImGui::CloseCurrentPopup();
       } else {
         exportError_ = "not exported, the site is not valid:\n" + exported.why();

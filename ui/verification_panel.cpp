@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "core/runtime/observation_reason.h"
 #include "core/util/message_text.h"
 #include "ui/actions.h"
 #include "ui/panels.h"
@@ -23,7 +24,7 @@ double sortKey(const Row& r, int column) {
     case 0:
       return r.id;
     case 1:
-      return o.visible ? (o.used ? 2 : o.reliable ? 1 : 0) : -1;
+      return static_cast<double>(o.state);
     case 2:
       return o.match.similarity;
     default:
@@ -112,8 +113,11 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
     ImGui::End();
     return;
   }
-  ImGui::Text("last frame: %d visible, %d reliable, %d used%s, %.0f us", r->visible, r->reliable,
-              r->used, r->updated ? ", updated" : "", r->costUs);
+  ImGui::Text("last frame: %d visible, %d reliable, %d used%s%s, %.0f us", r->visible, r->reliable,
+              r->used, r->updated ? ", updated" : "", r->reacquiring ? ", re-acquiring" : "",
+              r->costUs);
+  if (const std::string advice = searchWindowAdvice(*r, v.options()); !advice.empty())
+    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s", advice.c_str());
   std::vector<Row> rows;
   for (const LandmarkObservation& o : r->landmarks) {
     const Landmark* lm = session.landmarks().find(o.id);
@@ -121,13 +125,14 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
   }
   const ImGuiTableFlags flags = ImGuiTableFlags_Sortable | ImGuiTableFlags_RowBg |
                                 ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_ScrollY;
-  if (ImGui::BeginTable("matches", 5, flags, ImVec2(0, 0))) {
+  if (ImGui::BeginTable("matches", 6, flags, ImVec2(0, 0))) {
     ImGui::TableSetupScrollFreeze(0, 1);
     ImGui::TableSetupColumn("landmark", ImGuiTableColumnFlags_DefaultSort, 0, 0);
     ImGui::TableSetupColumn("state", 0, 0, 1);
     ImGui::TableSetupColumn("score", 0, 0, 2);
     ImGui::TableSetupColumn("resid px", 0, 0, 3);
     ImGui::TableSetupColumn("resid deg", 0, 0, 4);
+    ImGui::TableSetupColumn("why", ImGuiTableColumnFlags_NoSort, 0, 5);
     ImGui::TableHeadersRow();
     if (ImGuiTableSortSpecs* specs = ImGui::TableGetSortSpecs(); specs && specs->SpecsCount > 0) {
       const ImGuiTableColumnSortSpecs& s = specs->Specs[0];
@@ -145,16 +150,17 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
       ImGui::TableNextColumn();
       ImGui::Text("%s", terminalSafe(row.label).c_str());
       ImGui::TableNextColumn();
-      ImGui::TextUnformatted(!o.visible   ? "out of view"
-                             : o.used     ? "used"
-                             : o.reliable ? "outlier"
-                                          : "unreliable");
+      ImGui::TextUnformatted(observationStateName(o.state));
       ImGui::TableNextColumn();
       if (o.visible) ImGui::Text("%.3f", o.match.similarity);
       ImGui::TableNextColumn();
       if (o.reliable) ImGui::Text("%.2f", o.residualPx);
       ImGui::TableNextColumn();
       if (o.reliable) ImGui::Text("%.4f", run.residualDeg(o.residualPx));
+      ImGui::TableNextColumn();
+      const std::string why = observationReason(o, v.options());
+      ImGui::TextUnformatted(why.c_str());
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", why.c_str());
     }
     ImGui::EndTable();
   }

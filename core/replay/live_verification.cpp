@@ -17,7 +17,8 @@ std::vector<Landmark> enabledLandmarks(const Site& site) {
 
 }  // namespace
 
-LiveVerification::LiveVerification(const Site& site) : checkPoints_(site) {
+LiveVerification::LiveVerification(const Site& site)
+    : checkPoints_(site), options_(site.matcher.compensator) {
   std::vector<Landmark> lms = enabledLandmarks(site);
   landmarks_ = static_cast<int>(lms.size());
   compensator_ = std::make_unique<DriftCompensator>(site.camera, site.calibration, std::move(lms),

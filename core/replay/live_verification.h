@@ -53,6 +53,8 @@ class LiveVerification {
   const std::deque<VerificationSample>& history() const { return history_; }
   CompensatorStats stats() const;
   int landmarkCount() const { return landmarks_; }
+  // The matcher settings it tracks with (the site's when it started).
+  const CompensatorOptions& options() const { return options_; }
   // Blocks until the matcher has processed every frame handed in (tests only).
   void flush();
 
@@ -62,6 +64,7 @@ class LiveVerification {
   CheckPoints checkPoints_;
   std::unique_ptr<DriftCompensator> compensator_;
   int landmarks_ = 0;
+  CompensatorOptions options_;
   struct HandedIn {
     int64_t tNs;
     std::optional<Mat3> sensorR_VW, trueR_VW;

@@ -40,6 +40,27 @@ std::vector<bool> robustInliers(const std::vector<double>& values, double k, dou
   return in;
 }
 
+// Marks the landmarks robustInliers left out (their values, at idx in r) as outliers, with
+// how far each is from the others' median and the bound it exceeded.
+void markOutliers(FrameResult& r, const std::vector<size_t>& idx, const std::vector<double>& values,
+                  const std::vector<bool>& in, double k, double floor) {
+  if (values.empty()) return;
+  double med = 0.5 * (values.front() + values.back()), bound = floor;
+  if (values.size() >= 3) {
+    med = median(values);
+    std::vector<double> dev;
+    for (double v : values) dev.push_back(std::abs(v - med));
+    bound = std::max(k * 1.4826 * median(dev), floor);
+  }
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (in[i]) continue;
+    LandmarkObservation& obs = r.landmarks[idx[i]];
+    obs.state = ObservationState::kOutlier;
+    obs.outlierOffDeg = values[i] - med;
+    obs.outlierBoundDeg = bound;
+  }
+}
+
 // Eq. (2): the rotation about y taking the stored direction P0 to the observed P^0.
 double azimuthCorrectionDeg(const Vec3& stored, const Vec3& observed) {
   return radToDeg(std::atan2(observed.z() * stored.x() - observed.x() * stored.z(),
@@ -121,7 +142,13 @@ bool DriftCorrector::observe(const Tracked& t, const cv::Mat& image, const Mat3&
   obs.match = wide ? matchTemplateWide(target_, tmpl, options_.match)
                    : matchTemplate(target_, tmpl, options_.match);
   obs.reliable = obs.match.reliable;
-  if (!obs.reliable) return true;
+  if (!obs.reliable) {
+    obs.state = obs.match.similarity < options_.match.minSimilarity
+                    ? ObservationState::kBelowThreshold
+                    : ObservationState::kOnWindowBorder;
+    return true;
+  }
+  obs.state = ObservationState::kTooFew;  // until the update takes it
   // Eq. (1) with the local axes: paper mode keeps the paper's use of u alone.
   const Vec2 offset = options_.mode == CorrectionMode::kPaper && !wide
                           ? Vec2(obs.match.offsetPx.x(), 0.0)
@@ -163,6 +190,8 @@ FrameResult DriftCorrector::processFrame(int64_t tNs, const cv::Mat& image,
   r.updated = options_.mode == CorrectionMode::kPaper ? updatePaper(r, R_VW_sensor, wide)
                                                       : updateFull(r, R_VW_sensor, wide);
   if (r.updated) {
+    for (LandmarkObservation& obs : r.landmarks)
+      if (obs.used) obs.state = ObservationState::kUsed;
     framesWithoutUpdate_ = 0;
   } else if (r.visible > 0) {
     ++framesWithoutUpdate_;
@@ -191,6 +220,7 @@ bool DriftCorrector::updatePaper(FrameResult& r, const Mat3& /*R_sensor*/, bool 
   if (static_cast<int>(d.size()) < options_.minReliable) return false;
   const double floorDeg = wide ? options_.reacquireAgreementDeg : options_.outlierFloorDeg;
   const std::vector<bool> in = robustInliers(d, options_.outlierMadFactor, floorDeg);
+  markOutliers(r, idx, d, in, options_.outlierMadFactor, floorDeg);
   double sum = 0.0;
   int used = 0;
   for (size_t k = 0; k < d.size(); ++k) {
@@ -202,7 +232,14 @@ bool DriftCorrector::updatePaper(FrameResult& r, const Mat3& /*R_sensor*/, bool 
   r.used = used;
   if (used < options_.minReliable) return false;
   const double step = sum / used;
-  if (!wide && std::abs(step) > options_.maxStepDeg) return false;
+  if (!wide && std::abs(step) > options_.maxStepDeg) {
+    for (size_t k = 0; k < d.size(); ++k) {
+      if (!in[k]) continue;
+      r.landmarks[idx[k]].state = ObservationState::kRejectedJump;
+      r.landmarks[idx[k]].jumpStepDeg = step;
+    }
+    return false;
+  }
   correction_.azimuthDeg = wrapDeg(correction_.azimuthDeg + step);  // eq. (3)
   return true;
 }
@@ -227,6 +264,8 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
   const double floorDeg = wide ? options_.reacquireAgreementDeg : options_.outlierFloorDeg;
   const std::vector<bool> inAz = robustInliers(dAz, options_.outlierMadFactor, floorDeg);
   const std::vector<bool> inEl = robustInliers(dEl, options_.outlierMadFactor, floorDeg);
+  markOutliers(r, idx, dEl, inEl, options_.outlierMadFactor, floorDeg);
+  markOutliers(r, idx, dAz, inAz, options_.outlierMadFactor, floorDeg);
   std::vector<size_t> use;
   for (size_t k = 0; k < idx.size(); ++k)
     if (inAz[k] && inEl[k]) use.push_back(k);
@@ -267,10 +306,13 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
           J * covarianceRad2_ * J.transpose() + Eigen::Matrix3d::Identity() * (sigmaRad * sigmaRad);
       const Vec3 innovation = observedCam[k] - R0 * dC0;
       const double gate = options_.innovationGateSigma;
-      if (wide || innovation.dot(S.ldlt().solve(innovation)) <= gate * gate) {
+      const double squaredSigma = innovation.dot(S.ldlt().solve(innovation));
+      if (wide || squaredSigma <= gate * gate) {
         kept.push_back(k);
       } else {
         r.landmarks[idx[k]].used = false;
+        r.landmarks[idx[k]].state = ObservationState::kRejectedJump;
+        r.landmarks[idx[k]].innovationSigma = std::sqrt(std::max(0.0, squaredSigma));
       }
     }
     use = kept;

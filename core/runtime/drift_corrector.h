@@ -58,8 +58,21 @@ struct DriftCorrection {
   Mat3 apply(const Mat3& R_VW_sensor) const;
 };
 
+// What became of a landmark on one frame, for the operator: used, or why not.
+enum class ObservationState {
+  kOutOfView,       // its target does not fit inside the image
+  kBelowThreshold,  // the best similarity is under MatchOptions::minSimilarity
+  kOnWindowBorder,  // the peak is on the search window's edge: the error exceeds the window
+  kOutlier,         // its correction disagrees with the other landmarks' (median / MAD test)
+  kRejectedJump,    // the update it asks for is a jump: beyond maxStepDeg (paper mode) or
+                    // the innovation gate against the filter's prediction (full mode)
+  kTooFew,          // reliable, but fewer than minReliable landmarks agreed: no update
+  kUsed,            // in this frame's update
+};
+
 struct LandmarkObservation {
   int id = 0;
+  ObservationState state = ObservationState::kOutOfView;
   bool visible = false;   // its target fits inside the image
   bool reliable = false;  // matched with enough similarity, not on the window border
   bool used = false;      // reliable and not rejected as an outlier
@@ -71,6 +84,10 @@ struct LandmarkObservation {
   MatchResult match;
   double dAzimuthDeg = 0.0;  // eq. (2) for this landmark
   double residualPx = 0.0;   // observed vs projected with the updated correction
+  // kOutlier: how far its correction is from the others' median, and the bound it exceeded.
+  double outlierOffDeg = 0.0, outlierBoundDeg = 0.0;
+  // kRejectedJump: the step asked for (paper mode) or the innovation in sigmas (full mode).
+  double jumpStepDeg = 0.0, innovationSigma = 0.0;
 };
 
 struct FrameResult {

@@ -71,6 +71,22 @@ TEST_F(VantageSiteTest, CalibrateAndAutoLandmarksGiveASiteTheRuntimeTracks) {
   ASSERT_EQ(r.exitCode, 0) << r.output;
   r = run("validate " + site);
   EXPECT_EQ(r.exitCode, 0) << r.output;
+  // The same site with only two neighbouring landmarks left enabled: valid, with the
+  // warning that they cover one part of the horizon (the head turns through 360 deg).
+  {
+    Site bunched = loadSite(site);
+    for (size_t i = 2; i < bunched.landmarks.size(); ++i) bunched.landmarks[i].enabled = false;
+    bunched.landmarks[0].quality.weakUniqueness = true;
+    saveSite(bunched, (dir_ / "bunched.site.json").string());
+    const CliRun b = run("validate " + (dir_ / "bunched.site.json").string());
+    EXPECT_EQ(b.exitCode, 0) << b.output;
+    EXPECT_NE(b.output.find("warning: /landmarks: all 2 enabled landmarks lie within"),
+              std::string::npos)
+        << b.output;
+    EXPECT_NE(b.output.find("warning: /landmarks/0: landmark "), std::string::npos) << b.output;
+    EXPECT_NE(b.output.find("weak uniqueness"), std::string::npos) << b.output;
+    EXPECT_NE(b.output.find(": valid"), std::string::npos) << b.output;
+  }
   r = run("info " + site);
   EXPECT_EQ(r.exitCode, 0) << r.output;
   EXPECT_NE(r.output.find("Rooftop"), std::string::npos);

@@ -39,6 +39,7 @@ vantage_add_test(core/vision portland_rooftop_model vision/portland_rooftop_mode
 
 # runtime/
 vantage_add_test(core/runtime drift_corrector runtime/drift_corrector_test.cpp)
+vantage_add_test(core/runtime observation_reason runtime/observation_reason_test.cpp)
 vantage_add_test(core/runtime drift_compensator runtime/drift_compensator_test.cpp)
 vantage_add_test(core/runtime registration_error runtime/registration_error_test.cpp)
 
@@ -63,6 +64,7 @@ vantage_add_test(core/sim head_pose_provider sim/head_pose_provider_test.cpp)
 # site/
 vantage_add_test(core/site site_file site/site_file_test.cpp)
 vantage_add_test(core/site site_document site/site_document_test.cpp)
+vantage_add_test(core/site site_warnings site/site_warnings_test.cpp)
 
 # calibration/
 vantage_add_test(core/calibration calibration_assistant calibration/calibration_assistant_test.cpp)
