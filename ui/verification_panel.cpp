@@ -123,16 +123,24 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
     const Landmark* lm = session.landmarks().find(o.id);
     rows.push_back({o.id, lm ? lm->label : "?", &o});
   }
+  // Why each landmark in view was not used, in words (the table's state column in short).
+  ImGui::PushTextWrapPos(0.0f);
+  for (const Row& row : rows) {
+    const LandmarkObservation& o = *row.obs;
+    if (o.state == ObservationState::kUsed || o.state == ObservationState::kOutOfView) continue;
+    ImGui::TextColored(ImVec4(0.85f, 0.85f, 0.6f, 1.0f), "%s: %s", terminalSafe(row.label).c_str(),
+                       observationReason(o, v.options()).c_str());
+  }
+  ImGui::PopTextWrapPos();
   const ImGuiTableFlags flags = ImGuiTableFlags_Sortable | ImGuiTableFlags_RowBg |
                                 ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_ScrollY;
-  if (ImGui::BeginTable("matches", 6, flags, ImVec2(0, 0))) {
+  if (ImGui::BeginTable("matches", 5, flags, ImVec2(0, 0))) {
     ImGui::TableSetupScrollFreeze(0, 1);
     ImGui::TableSetupColumn("landmark", ImGuiTableColumnFlags_DefaultSort, 0, 0);
     ImGui::TableSetupColumn("state", 0, 0, 1);
     ImGui::TableSetupColumn("score", 0, 0, 2);
     ImGui::TableSetupColumn("resid px", 0, 0, 3);
     ImGui::TableSetupColumn("resid deg", 0, 0, 4);
-    ImGui::TableSetupColumn("why", ImGuiTableColumnFlags_NoSort, 0, 5);
     ImGui::TableHeadersRow();
     if (ImGuiTableSortSpecs* specs = ImGui::TableGetSortSpecs(); specs && specs->SpecsCount > 0) {
       const ImGuiTableColumnSortSpecs& s = specs->Specs[0];
@@ -151,16 +159,14 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
       ImGui::Text("%s", terminalSafe(row.label).c_str());
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(observationStateName(o.state));
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("%s", observationReason(o, v.options()).c_str());
       ImGui::TableNextColumn();
       if (o.visible) ImGui::Text("%.3f", o.match.similarity);
       ImGui::TableNextColumn();
       if (o.reliable) ImGui::Text("%.2f", o.residualPx);
       ImGui::TableNextColumn();
       if (o.reliable) ImGui::Text("%.4f", run.residualDeg(o.residualPx));
-      ImGui::TableNextColumn();
-      const std::string why = observationReason(o, v.options());
-      ImGui::TextUnformatted(why.c_str());
-      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", why.c_str());
     }
     ImGui::EndTable();
   }
