@@ -134,11 +134,15 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
     dl->AddLine(ImVec2(c.x - 10, c.y), ImVec2(c.x + 10, c.y), IM_COL32(255, 255, 0, 200));
     dl->AddLine(ImVec2(c.x, c.y - 10), ImVec2(c.x, c.y + 10), IM_COL32(255, 255, 0, 200));
   }
-  // The assistant's observations in this session, and the vertex picked.
+  // The assistant's observations in this session, where each seen point is now (its ray
+  // turned with the head since the click), and the vertex picked.
   const AssistantObservations& assistant = session.assistant();
-  for (const CalibrationObservation& o : assistant.observations()) {
-    const ImVec2 p = toScreen(o.pixel, imageMin, scale);
-    dl->AddCircle(p, 4.0f, o.directionW ? IM_COL32(0, 255, 255, 220) : IM_COL32(255, 200, 0, 220));
+  for (size_t i = 0; i < assistant.observations().size(); ++i) {
+    const std::optional<Vec2> now = assistant.observationPixelNow(i);
+    if (!now) continue;
+    dl->AddCircle(toScreen(*now, imageMin, scale), 4.0f,
+                  assistant.observations()[i].directionW ? IM_COL32(0, 255, 255, 220)
+                                                         : IM_COL32(255, 200, 0, 220));
   }
   if (const std::optional<Vec2> picked = assistant.pickedVertexPixel())
     dl->AddCircle(toScreen(*picked, imageMin, scale), 7.0f, IM_COL32(0, 255, 255, 255), 0, 2.0f);

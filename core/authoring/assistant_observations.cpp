@@ -1,5 +1,7 @@
 #include "core/authoring/assistant_observations.h"
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdio>
 
 #include "core/util/clock.h"
@@ -62,6 +64,62 @@ Status AssistantObservations::addObservation(const Vec2& pixel) {
 
 void AssistantObservations::removeLastObservation() {
   if (!observations_.empty()) observations_.pop_back();
+}
+
+void AssistantObservations::removeObservation(size_t index) {
+  if (index >= observations_.size()) return;
+  observations_.erase(observations_.begin() + static_cast<std::ptrdiff_t>(index));
+  lastFit_.reset();
+}
+
+AssistantReadiness AssistantObservations::readiness() const {
+  AssistantReadiness r;
+  r.observations = static_cast<int>(observations_.size());
+  const SensorCalibration& calibration = document_.site().calibration;
+  std::vector<Mat3> views;
+  double pitchLo = 1e9, pitchHi = -1e9, rollLo = 1e9, rollHi = -1e9;
+  for (const CalibrationObservation& o : observations_) {
+    const bool seen = std::any_of(views.begin(), views.end(), [&](const Mat3& v) {
+      return rotationAngleDeg(v, o.R_ST) <= 1.0;
+    });
+    if (seen) continue;
+    views.push_back(o.R_ST);
+    const EulerZXY e = toEuler(calibration.viewFromSensor(o.R_ST));
+    pitchLo = std::min(pitchLo, e.pitchDeg), pitchHi = std::max(pitchHi, e.pitchDeg);
+    rollLo = std::min(rollLo, e.rollDeg), rollHi = std::max(rollHi, e.rollDeg);
+  }
+  r.views = static_cast<int>(views.size());
+  if (r.views > 0) {
+    r.pitchSpreadDeg = pitchHi - pitchLo;
+    r.rollSpreadDeg = rollHi - rollLo;
+  }
+  char text[240];
+  if (r.observations < r.needed) {
+    std::snprintf(text, sizeof text,
+                  "%d more observation(s) needed (%d of %d): pause the head, click a vertex, "
+                  "then where it is; several points per view are fine",
+                  r.needed - r.observations, r.observations, r.needed);
+    r.advice = text;
+  } else if (r.pitchSpreadDeg < kHelpfulPitchSpreadDeg) {
+    std::snprintf(text, sizeof text,
+                  "the views span %.1f deg of pitch: add views looking up or down (%.0f deg or "
+                  "more helps theta_SV)",
+                  r.pitchSpreadDeg, kHelpfulPitchSpreadDeg);
+    r.advice = text;
+  }
+  return r;
+}
+
+std::optional<Vec2> AssistantObservations::observationPixelNow(size_t index) const {
+  if (index >= observations_.size()) return std::nullopt;
+  const CalibrationObservation& o = observations_[index];
+  const Site& site = document_.site();
+  const PinholeCamera camera(site.camera);
+  const Vec3 rayW =
+      site.calibration.viewFromSensor(o.R_ST).transpose() * camera.backProject(o.pixel);
+  const Projection p = camera.project(calibration_.overlayR_VW() * rayW);
+  if (p.status == ProjectionStatus::kBehindCamera) return std::nullopt;
+  return p.pixel;
 }
 
 void AssistantObservations::clearObservations() {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/authoring/action_result.h"
@@ -15,6 +16,20 @@
 #include "core/site/site_document.h"
 
 namespace vantage {
+
+// What a fit needs and what the observations so far give: shown before Fit.
+struct AssistantReadiness {
+  int observations = 0;
+  int needed = kMinCalibrationObservations;
+  int views = 0;  // distinct head orientations among them (more than 1 deg apart)
+  // The spread of the camera's pitch and roll over those views (theta_SV shows only when the
+  // head is not level, so the spread is what makes it observable).
+  double pitchSpreadDeg = 0.0, rollSpreadDeg = 0.0;
+  std::string advice;  // what to do next; "" when a fit can be tried
+};
+
+// Pitch spread at which the views start to pin theta_SV down.
+inline constexpr double kHelpfulPitchSpreadDeg = 10.0;
 
 class AssistantObservations {
  public:
@@ -39,7 +54,12 @@ class AssistantObservations {
   void newLandmarkPoint() { ++landmarkPointId_; }
   int landmarkPointId() const { return landmarkPointId_; }
   void removeLastObservation();
+  void removeObservation(size_t index);  // the last fit's residuals no longer apply: cleared
   void clearObservations();
+  AssistantReadiness readiness() const;
+  // Where observation `index`'s point is in the shown frame: the ray it was seen along,
+  // turned with the head since (the overlay's orientation now); nullopt behind the camera.
+  std::optional<Vec2> observationPixelNow(size_t index) const;
   const std::vector<CalibrationObservation>& observations() const { return observations_; }
 
   // Fits the calibration to the observations; lastFit() has the residuals either way.

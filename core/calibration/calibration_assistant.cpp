@@ -24,7 +24,7 @@ constexpr double kRejectMinPx = 3.0;
 constexpr double kRejectSigmas = 5.0;
 // theta_SV with a larger 1-sigma than this is refused as not observable.
 constexpr double kMaxThetaSVStdDeg = 1.0;
-constexpr int kMinObservations = 8;
+constexpr int kMinObservations = kMinCalibrationObservations;
 constexpr int kMaxIterations = 60;
 
 double huberWeight(double normPx) { return normPx <= kHuberPx ? 1.0 : kHuberPx / normPx; }
@@ -532,6 +532,7 @@ CalibrationFit fitCalibrationWith(const CameraIntrinsics& cameraIntrinsics,
 
   // One pass of outlier rejection on the robust fit, then the fit again without them.
   Residuals after = residualsOf(pb, xc);
+  fit.rejected.assign(observations.size(), false);
   std::vector<double> norms;
   for (size_t k = 0; k < observations.size(); ++k)
     if (pb.inlier[k] && std::isfinite(after.normPx[k])) norms.push_back(after.normPx[k]);
@@ -543,6 +544,7 @@ CalibrationFit fitCalibrationWith(const CameraIntrinsics& cameraIntrinsics,
     for (size_t k = 0; k < observations.size(); ++k)
       if (pb.inlier[k] && !(after.normPx[k] <= limit)) {
         pb.inlier[k] = false;
+        fit.rejected[k] = true;
         ++fit.outliers;
       }
     usable = markUsablePoints(pb);
@@ -562,6 +564,7 @@ CalibrationFit fitCalibrationWith(const CameraIntrinsics& cameraIntrinsics,
     fit.rmsBeforeDeg = r0.rmsDeg;
   }
   after = residualsOf(pb, xc);
+  fit.residualsPx = after.normPx;
   fit.rmsAfterPx = after.rmsPx;
   fit.maxAfterPx = after.maxPx;
   fit.rmsAfterDeg = after.rmsDeg;

@@ -57,7 +57,14 @@ struct CalibrationFit {
   // With a TiltDriftModel: the knots fitted and the largest roll or pitch error at one.
   int tiltKnots = 0;
   double largestTiltDriftDeg = 0.0;
+  // Per observation, in the order given: its residual with the fitted values (NaN for a
+  // point the fit could not use, infinity behind the camera) and whether it was rejected.
+  std::vector<double> residualsPx;
+  std::vector<bool> rejected;
 };
+
+// The fewest observations a fit accepts.
+inline constexpr int kMinCalibrationObservations = 8;
 
 // Gauss-Newton from `initial` over the observations; points with fewer than two
 // observations and no known direction are ignored.

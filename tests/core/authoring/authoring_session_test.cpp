@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/authoring/recovery_file.h"
@@ -255,6 +256,70 @@ TEST(AuthoringSession, AssistantFindsThetaSVFromVerticesClickedAtSeveralOrientat
   EXPECT_NEAR(s.site().calibration.thetaST0Deg(), fit.calibration.thetaST0Deg(), 1e-9);
   s.undo();  // one step
   EXPECT_NEAR(s.site().calibration.thetaSVDeg, 0.0, 1e-12);
+}
+
+// The assistant before and after a fit: what it still needs, rings that follow the head,
+// and a residual per observation that shows the one bad click.
+TEST(AuthoringSession, AssistantSaysWhatItNeedsFollowsTheHeadAndShowsABadClick) {
+  TempDir dir;
+  test::useStateDir(dir);
+  AuthoringSession s(pausedOptions());
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir, /*holdSec=*/3.0)));
+  stepTo(s, 10);
+  ASSERT_TRUE(s.calibration().capture());
+  const PinholeCamera camera(s.site().camera);
+  EXPECT_EQ(s.assistant().readiness().advice.rfind("8 more observation(s) needed", 0), 0u)
+      << s.assistant().readiness().advice;
+
+  // A click exactly on a drawn vertex: its ring must stay on that vertex as the head turns.
+  seekTo(s, 300);
+  std::optional<int> ringVertex;
+  for (const WireframeVertex& v : s.wireframes().vertices()) {
+    const Projection drawn =
+        camera.project(s.calibration().overlayR_VW() * (v.pointW - s.site().viewpointW));
+    if (!drawn.inImage() || !s.assistant().pickVertex(drawn.pixel, 0.5)) continue;
+    ASSERT_TRUE(s.assistant().addObservation(drawn.pixel));
+    ringVertex = v.pointId;
+    break;
+  }
+  ASSERT_TRUE(ringVertex);
+  seekTo(s, 420);
+  const std::optional<Vec2> ring = s.assistant().observationPixelNow(0);
+  const std::optional<Vec2> vertexNow =
+      s.wireframes().vertexPixel(*ringVertex, s.calibration().overlayR_VW());
+  ASSERT_TRUE(ring && vertexNow);
+  EXPECT_LT((*ring - *vertexNow).norm(), 1e-6);
+  s.assistant().clearObservations();
+
+  // Good clicks over several views (the vertex where it really is), and one 25 px off.
+  for (int64_t frame = 150; frame < 150 + 30 * 60; frame += 30) {
+    seekTo(s, frame);
+    if (std::abs(toEuler(*s.source().frameTruthR_VW()).pitchDeg) < 3.0) continue;
+    for (const WireframeVertex& v : s.wireframes().vertices()) {
+      const Vec3 d = v.pointW - s.site().viewpointW;
+      const Projection drawn = camera.project(s.calibration().overlayR_VW() * d);
+      const Projection seen = camera.project(*s.source().frameTruthR_VW() * d);
+      if (!drawn.inImage() || !seen.inImage() || !s.assistant().pickVertex(drawn.pixel, 0.5) ||
+          *s.assistant().pickedVertex() != v.pointId)
+        continue;
+      const bool bad = s.assistant().observations().size() == 5;
+      ASSERT_TRUE(s.assistant().addObservation(seen.pixel + (bad ? Vec2(25, 0) : Vec2(0, 0))));
+    }
+  }
+  const AssistantReadiness ready = s.assistant().readiness();
+  ASSERT_GE(ready.observations, 8);
+  EXPECT_GT(ready.views, 2);
+  EXPECT_GT(ready.pitchSpreadDeg, 3.0);
+  ASSERT_TRUE(s.assistant().fit(CalibrationRefinement::kThetaSV));
+  const CalibrationFit fit = *s.assistant().lastFit();
+  ASSERT_EQ(fit.residualsPx.size(), s.assistant().observations().size());
+  const auto worst = std::max_element(fit.residualsPx.begin(), fit.residualsPx.end());
+  EXPECT_EQ(worst - fit.residualsPx.begin(), 5);
+  EXPECT_TRUE(fit.rejected[5]);
+  EXPECT_GT(*worst, 15.0);
+  s.assistant().removeObservation(5);
+  EXPECT_FALSE(s.assistant().lastFit());  // its residuals were for the old list
+  EXPECT_EQ(static_cast<int>(s.assistant().observations().size()), ready.observations - 1);
 }
 
 // Two writers of one site: the tool's save takes the site's lock (vantage-site's), and does
