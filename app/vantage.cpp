@@ -129,9 +129,10 @@ int main(int argc, char** argv) {
     stateOf(w)->session->unsavedWork().requestQuit();
   });
   glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) {
-    if (action == GLFW_RELEASE || key < 0) return;
+    if (key < 0) return;
     stateOf(w)->keys.push_back({key, (mods & GLFW_MOD_CONTROL) != 0, (mods & GLFW_MOD_SHIFT) != 0,
-                                (mods & GLFW_MOD_ALT) != 0, action == GLFW_REPEAT});
+                                (mods & GLFW_MOD_ALT) != 0, action == GLFW_REPEAT,
+                                action == GLFW_RELEASE, glfwGetTime()});
   });
 
   IMGUI_CHECKVERSION();
@@ -182,7 +183,7 @@ int main(int argc, char** argv) {
         !shotPrefix.empty() && std::any_of(state.keys.begin(), state.keys.end(), [](const auto& k) {
           return k.key == GLFW_KEY_F12 && !k.repeat;
         });
-    ui.draw(session, texture.id(), state.keys, &thumbnails);
+    ui.draw(session, texture.id(), state.keys, &thumbnails, glfwGetTime());
     state.keys.clear();
     ImGui::Render();
     const double uiFrameMs =

@@ -22,6 +22,8 @@ add_library(vantage_ui STATIC
   actions.h
   assistant_panel.cpp
   calibration_panel.cpp
+  held_keys.cpp
+  held_keys.h
   help_window.cpp
   image_view.cpp
   image_view.h

@@ -39,8 +39,8 @@ void AssistantPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
   // What a fit needs, before Fit is pressed.
   const AssistantReadiness ready = assistant.readiness();
   ImGui::TextWrapped("%d/%d observations in %d views; pitch spread %.1f deg, roll %.1f deg",
-              ready.observations, ready.needed, ready.views, ready.pitchSpreadDeg,
-              ready.rollSpreadDeg);
+                     ready.observations, ready.needed, ready.views, ready.pitchSpreadDeg,
+                     ready.rollSpreadDeg);
   if (!ready.advice.empty()) wrappedColoured(kWarn, ready.advice);
   ImGui::Text("landmark point %d", assistant.landmarkPointId());
   if (assistant.pickedVertex())

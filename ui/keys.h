@@ -30,7 +30,9 @@ namespace vantage::ui {
 struct KeyEvent {
   int key = 0;  // a code of vantage::ui::keys
   bool ctrl = false, shift = false, alt = false;
-  bool repeat = false;  // auto-repeat of a held key
+  bool repeat = false;   // auto-repeat of a held key
+  bool release = false;  // the key went up (shortcuts act on presses only)
+  double tSec = 0.0;     // when, on the window system's clock (glfwGetTime)
 };
 
 }  // namespace vantage::ui

@@ -41,7 +41,7 @@ class AssistantPanel {
 // Live numbers along the bottom: sensor and calibrated orientation, fps, dirty marker.
 class StatusBar {
  public:
-  void draw(const AuthoringSession& session, ImVec2 pos, ImVec2 size);
+  void draw(const AuthoringSession& session, const ViewState& view, ImVec2 pos, ImVec2 size);
 };
 
 // Menus, the open / save-as dialogs (path entry and recent files), the questions about

@@ -2,7 +2,8 @@
 
 namespace vantage::ui {
 
-void StatusBar::draw(const AuthoringSession& session, ImVec2 pos, ImVec2 size) {
+void StatusBar::draw(const AuthoringSession& session, const ViewState& view, ImVec2 pos,
+                     ImVec2 size) {
   ImGui::SetNextWindowPos(pos, ImGuiCond_Always);
   ImGui::SetNextWindowSize(size, ImGuiCond_Always);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8, 4));
@@ -32,6 +33,18 @@ void StatusBar::draw(const AuthoringSession& session, ImVec2 pos, ImVec2 size) {
     ImGui::Text("%s", session.calibration().stage() == WorkflowStage::kAligning
                           ? "aligning"
                           : "tuning theta_SV");
+    // How the head moves, so that a key that does nothing is explained.
+    ImGui::SameLine(860);
+    const SourceFeed& source = session.source();
+    if (!view.headHint.empty() && ImGui::GetTime() < view.headHintUntilSec) {
+      ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s", view.headHint.c_str());
+    } else if (source.paused()) {
+      ImGui::TextUnformatted("paused [P]");
+    } else if (source.manualHead()) {
+      ImGui::TextUnformatted("head: manual (I/J/K/L, right drag)");
+    } else if (source.settings().kind == SourceKind::kSimulator) {
+      ImGui::TextDisabled("head: scripted (manual head in the Source panel)");
+    }
   }
   ImGui::SameLine(ImGui::GetWindowWidth() - 90);
   ImGui::Text("%.0f fps", static_cast<double>(ImGui::GetIO().Framerate));

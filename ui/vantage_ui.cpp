@@ -8,7 +8,8 @@
 namespace vantage::ui {
 
 void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
-                     const std::vector<KeyEvent>& keys, ThumbnailSource* thumbnails) {
+                     const std::vector<KeyEvent>& keys, ThumbnailSource* thumbnails,
+                     double nowSec) {
   const ImGuiIO& io = ImGui::GetIO();
   menu_.draw(session, view_);
   const float top = ImGui::GetFrameHeight();  // the main menu bar
@@ -32,26 +33,36 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
     assistant_.draw(session, ImVec2(sideX, top + calH + srcH),
                     ImVec2(kSidePanelWidth, bodyH - calH - srcH));
   }
-  status_.draw(session, ImVec2(0, display.y - kStatusBarHeight),
+  status_.draw(session, view_, ImVec2(0, display.y - kStatusBarHeight),
                ImVec2(display.x, kStatusBarHeight));
   drawHelpWindow(view_);
   menu_.drawDialogs(session, view_);
-  handleShortcuts(session, keys);
+  handleShortcuts(session, keys, nowSec < 0 ? ImGui::GetTime() : nowSec);
 }
 
-void VantageUi::handleShortcuts(AuthoringSession& session, const std::vector<KeyEvent>& keys) {
+void VantageUi::handleShortcuts(AuthoringSession& session, const std::vector<KeyEvent>& keys,
+                                double nowSec) {
   const ImGuiIO& io = ImGui::GetIO();
+  // Manual head: held keys turn at 30 deg/s for the time they were really down (always
+  // taken, so that a release during text input is not missed).
+  headKeys_.take(keys);
+  const double j = headKeys_.heldSec(keys::letter('J'), nowSec);
+  const double l = headKeys_.heldSec(keys::letter('L'), nowSec);
+  const double i = headKeys_.heldSec(keys::letter('I'), nowSec);
+  const double k = headKeys_.heldSec(keys::letter('K'), nowSec);
   if (io.WantTextInput) return;
-  for (const KeyEvent& e : keys) handleKey(session, e);
+  for (const KeyEvent& e : keys)
+    if (!e.release) handleKey(session, e);
   if (ImGui::IsPopupOpen(nullptr, ImGuiPopupFlags_AnyPopupId) || !session.isOpen()) return;
-  // Manual head: held keys turn at 30 deg/s.
-  const double turn = 30.0 * static_cast<double>(io.DeltaTime);
-  double dAz = 0, dPitch = 0;
-  if (io.KeysDown[keys::letter('J')]) dAz += turn;
-  if (io.KeysDown[keys::letter('L')]) dAz -= turn;
-  if (io.KeysDown[keys::letter('I')]) dPitch += turn;
-  if (io.KeysDown[keys::letter('K')]) dPitch -= turn;
-  if (dAz != 0 || dPitch != 0) session.source().turnHead(dAz, dPitch);
+  constexpr double kTurnDegPerSec = 30.0;
+  const double dAz = kTurnDegPerSec * (j - l), dPitch = kTurnDegPerSec * (i - k);
+  if (dAz == 0 && dPitch == 0) return;
+  if (session.source().manualHead()) {
+    session.source().turnHead(dAz, dPitch);
+  } else {
+    view_.headHint = "the head is scripted: tick \"manual head\" in the Source panel to turn it";
+    view_.headHintUntilSec = ImGui::GetTime() + 4.0;
+  }
 }
 
 void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {

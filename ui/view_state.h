@@ -35,6 +35,9 @@ struct ViewState {
   // per image px): for scripted runs that click at image pixels.
   ImVec2 imageMinPx{0.0f, 0.0f};
   float imageScale = 1.0f;
+  // Said in the status bar for a few seconds: why a head key did nothing.
+  std::string headHint;
+  double headHintUntilSec = 0.0;
 };
 
 // Thumbnails of landmark templates, provided by the window (GL textures); null headless.
