@@ -50,6 +50,16 @@ void LandmarkPanel::drawCoverage(const AuthoringSession& session) {
   }
   ImGui::Dummy(ImVec2(w, h + 4));
   ImGui::TextDisabled("azimuth +180 ... -180 deg; yellow: the current view");
+  // Where to turn next: the middle of the widest sector without a landmark.
+  if (const std::optional<CoverageGap> gap = widestCoverageGap(sectors, centreDeg)) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kWarn);
+    ImGui::TextWrapped(
+        "%.0f deg without a landmark (azimuth %.0f to %.0f): turn %s %.0f deg to "
+        "face it",
+        gap->widthDeg, gap->fromDeg, gap->toDeg, gap->turnLeftDeg >= 0 ? "left" : "right",
+        std::abs(gap->turnLeftDeg));
+    ImGui::PopStyleColor();
+  }
 }
 
 void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSource* thumbnails,

@@ -228,6 +228,35 @@ std::vector<CoverageSector> LandmarkEditor::coverage(int sectors) const {
   return out;
 }
 
+std::optional<CoverageGap> widestCoverageGap(const std::vector<CoverageSector>& sectors,
+                                             double viewCentreDeg) {
+  const int n = static_cast<int>(sectors.size());
+  int filled = 0;
+  for (const CoverageSector& s : sectors) filled += s.landmarks > 0;
+  if (filled == 0 || filled == n) return std::nullopt;
+  // Runs of empty sectors, walking once round from a filled one.
+  int start = 0;
+  while (sectors[static_cast<size_t>(start)].landmarks == 0) ++start;
+  int bestFirst = -1, bestLength = 0;
+  for (int k = 1, first = -1, length = 0; k <= n; ++k) {
+    const int i = (start + k) % n;
+    if (sectors[static_cast<size_t>(i)].landmarks == 0) {
+      if (length++ == 0) first = i;
+      if (length > bestLength) bestLength = length, bestFirst = first;
+    } else {
+      length = 0;
+    }
+  }
+  const CoverageSector& a = sectors[static_cast<size_t>(bestFirst)];
+  const CoverageSector& b = sectors[static_cast<size_t>((bestFirst + bestLength - 1) % n)];
+  CoverageGap gap;
+  gap.fromDeg = a.fromDeg;
+  gap.toDeg = b.toDeg;
+  gap.widthDeg = bestLength * (360.0 / n);
+  gap.turnLeftDeg = wrapDeg(a.fromDeg + 0.5 * gap.widthDeg - viewCentreDeg);
+  return gap;
+}
+
 std::pair<double, double> LandmarkEditor::viewAzimuthSpanDeg() const {
   // The direction the image centre sees, in C0.
   const Vec3 d = calibration_.overlayR_VW().transpose() * Vec3(0, 0, -1);

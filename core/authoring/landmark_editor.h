@@ -23,6 +23,16 @@ struct CoverageSector {
   int landmarks = 0;                  // enabled landmarks in it
 };
 
+// The widest run of sectors without a landmark, and the turn that faces its middle.
+struct CoverageGap {
+  double fromDeg = 0.0, toDeg = 0.0;  // azimuth, counter-clockwise from fromDeg to toDeg
+  double widthDeg = 0.0;
+  double turnLeftDeg = 0.0;  // from the view's centre to the gap's middle; negative: right
+};
+// nullopt when every sector has a landmark (or none has: then any way is as good).
+std::optional<CoverageGap> widestCoverageGap(const std::vector<CoverageSector>& sectors,
+                                             double viewCentreDeg);
+
 class LandmarkEditor {
  public:
   // The arguments must outlive this object.

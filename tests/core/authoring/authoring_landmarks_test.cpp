@@ -212,6 +212,40 @@ TEST(AuthoringLandmarks, SuggestionsCoverageAndValidatedExport) {
   EXPECT_FALSE(fs::exists(bad + ".validate.tmp"));
 }
 
+// The coverage strip's advice: sectors filled at known azimuths, the widest empty run and
+// the turn to its middle, also across +-180.
+TEST(AuthoringLandmarks, TheWidestCoverageGapAndTheTurnToIt) {
+  auto sectorsWith = [](std::vector<int> filled) {
+    std::vector<CoverageSector> s(24);
+    for (int i = 0; i < 24; ++i) s[static_cast<size_t>(i)] = {-180.0 + 15 * i, -165.0 + 15 * i, 0};
+    for (int i : filled) s[static_cast<size_t>(i)].landmarks = 1;
+    return s;
+  };
+  EXPECT_FALSE(widestCoverageGap(sectorsWith({}), 0.0));
+  std::vector<int> all(24);
+  for (int i = 0; i < 24; ++i) all[static_cast<size_t>(i)] = i;
+  EXPECT_FALSE(widestCoverageGap(sectorsWith(all), 0.0));
+  // Landmarks in sectors 0..11 (azimuth -180..0) and 20 (120..135): the widest gap is
+  // 0..120, eight sectors, its middle at 60.
+  std::vector<int> filled = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 20};
+  std::optional<CoverageGap> g = widestCoverageGap(sectorsWith(filled), -30.0);
+  ASSERT_TRUE(g);
+  EXPECT_DOUBLE_EQ(g->fromDeg, 0.0);
+  EXPECT_DOUBLE_EQ(g->toDeg, 120.0);
+  EXPECT_DOUBLE_EQ(g->widthDeg, 120.0);
+  EXPECT_DOUBLE_EQ(g->turnLeftDeg, 90.0);  // from -30 to 60: left
+  g = widestCoverageGap(sectorsWith(filled), 150.0);
+  ASSERT_TRUE(g);
+  EXPECT_DOUBLE_EQ(g->turnLeftDeg, -90.0);  // from 150 to 60: right
+  // A gap across +-180: landmarks only in sectors 6..17 (-90..90).
+  g = widestCoverageGap(sectorsWith({6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17}), 0.0);
+  ASSERT_TRUE(g);
+  EXPECT_DOUBLE_EQ(g->fromDeg, 90.0);
+  EXPECT_DOUBLE_EQ(g->toDeg, -90.0);
+  EXPECT_DOUBLE_EQ(g->widthDeg, 180.0);
+  EXPECT_NEAR(std::abs(g->turnLeftDeg), 180.0, 1e-9);
+}
+
 TEST(AuthoringLandmarks, AcceptingAllSuggestionsIsOneUndoStep) {
   TempDir dir;
   test::useStateDir(dir);
