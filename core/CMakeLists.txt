@@ -23,6 +23,8 @@ add_library(vantage_core STATIC
   util/message_text.h
   util/sha256.cpp
   util/sha256.h
+  util/simple_yaml.cpp
+  util/simple_yaml.h
   util/svg_plot.cpp
   util/svg_plot.h
   util/text.h
@@ -60,6 +62,8 @@ add_library(vantage_core STATIC
   runtime/observation_reason.h
   runtime/registration_error.cpp
   runtime/registration_error.h
+  io/camera_import.cpp
+  io/camera_import.h
   io/dataset_import.cpp
   io/dataset_import.h
   io/live_source.cpp

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <string_view>
@@ -15,6 +14,7 @@
 #include "core/util/bounded_file.h"
 #include "core/util/image_header.h"
 #include "core/util/message_text.h"
+#include "core/util/simple_yaml.h"
 #include "core/util/text.h"
 
 namespace vantage {
@@ -172,84 +172,39 @@ bool isRotation(const Mat3& R, double tolerance) {
 }
 
 // ---------------------------------------------------------------------------------------
-// The simple YAML of EuRoC's sensor.yaml files: "key: value" lines, nesting by indentation,
-// [lists] that may run over several lines, '#' comments. Keys come out as "parent.child".
+// EuRoC's sensor.yaml files, in the simple YAML of core/util/simple_yaml.h.
 
-using YamlMap = std::map<std::string, std::string>;
+// A sensor.yaml is a few hundred bytes; anything this big is not one.
+constexpr size_t kMaxSensorYamlBytes = size_t{1} << 20;
 
-YamlMap readSimpleYaml(const fs::path& path, const std::string& name) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(name, "cannot be opened");
-  YamlMap out;
-  std::vector<std::pair<size_t, std::string>> parents;  // (indent, key)
-  std::string line;
-  std::string pendingKey, pendingValue;  // a [list] still open
-  auto uncomment = [](std::string& s) {
-    const size_t hash = s.find('#');
-    if (hash != std::string::npos) s.erase(hash);
-  };
-  while (std::getline(in, line)) {
-    uncomment(line);
-    if (!pendingKey.empty()) {
-      pendingValue += " " + std::string(trim(line));
-      if (pendingValue.find(']') != std::string::npos) {
-        out[pendingKey] = pendingValue;
-        pendingKey.clear();
-      }
-      continue;
-    }
-    const std::string_view content = trim(line);
-    if (content.empty() || content.front() == '%' || content.rfind("---", 0) == 0 ||
-        content.front() == '-')
-      continue;
-    const size_t indent = line.find_first_not_of(" \t");
-    const size_t colon = content.find(':');
-    if (colon == std::string_view::npos) continue;
-    const std::string key(trim(content.substr(0, colon)));
-    const std::string value(trim(content.substr(colon + 1)));
-    while (!parents.empty() && parents.back().first >= indent) parents.pop_back();
-    std::string full;
-    for (const auto& p : parents) full += p.second + ".";
-    full += key;
-    if (value.empty()) {
-      parents.emplace_back(indent, key);
-    } else if (value.front() == '[' && value.find(']') == std::string::npos) {
-      pendingKey = full;
-      pendingValue = value;
-    } else {
-      out[full] = value;
-    }
+SimpleYaml readSimpleYaml(const fs::path& path, const std::string& name) {
+  try {
+    return SimpleYaml::parse(readFileBounded(path.string(), kMaxSensorYamlBytes));
+  } catch (const FileReadError& e) {
+    fail(name, e.reason());
+  } catch (const SimpleYamlError& e) {
+    fail(name, e.what());
   }
-  if (!pendingKey.empty()) fail(name, pendingKey + ": list not closed with ']'");
-  return out;
 }
 
-std::optional<std::vector<double>> yamlNumbers(const YamlMap& yaml, const std::string& key,
+std::optional<std::vector<double>> yamlNumbers(const SimpleYaml& yaml, const std::string& key,
                                                const std::string& name) {
-  const auto it = yaml.find(key);
-  if (it == yaml.end()) return std::nullopt;
-  std::string_view v = trim(it->second);
-  if (v.size() < 2 || v.front() != '[' || v.back() != ']')
-    fail(name + ": " + key, "expected a [list] of numbers, got " + inQuotes(v));
-  v = trim(v.substr(1, v.size() - 2));
+  if (!yaml.has(key)) return std::nullopt;
+  const std::optional<std::vector<std::string>> items = yaml.list(key);
+  if (!items)
+    fail(name + ": " + key, "expected a [list] of numbers, got " + inQuotes(*yaml.raw(key)));
   std::vector<double> out;
-  if (v.empty()) return out;
-  for (std::string_view f : splitOn(v, ','))
+  for (const std::string& f : *items)
     out.push_back(parseDouble(f, name + ": " + key + "[" + std::to_string(out.size()) + "]"));
   return out;
 }
 
-std::optional<std::string> yamlString(const YamlMap& yaml, const std::string& key) {
-  const auto it = yaml.find(key);
-  if (it == yaml.end()) return std::nullopt;
-  std::string_view v = trim(it->second);
-  if (v.size() >= 2 && (v.front() == '"' || v.front() == '\'') && v.back() == v.front())
-    v = v.substr(1, v.size() - 2);
-  return std::string(v);
+std::optional<std::string> yamlString(const SimpleYaml& yaml, const std::string& key) {
+  return yaml.text(key);
 }
 
 // The rotation part of a sensor.yaml T_BS (4x4 row-major, "sensor in body": p_B = T_BS p_S).
-std::optional<Mat3> yamlRotationOfT_BS(const YamlMap& yaml, const std::string& name) {
+std::optional<Mat3> yamlRotationOfT_BS(const SimpleYaml& yaml, const std::string& name) {
   const std::optional<std::vector<double>> data = yamlNumbers(yaml, "T_BS.data", name);
   if (!data) return std::nullopt;
   if (data->size() != 16)
@@ -269,7 +224,7 @@ struct EurocCameraYaml {
 };
 
 EurocCameraYaml readCameraYaml(const fs::path& path, const std::string& name) {
-  const YamlMap yaml = readSimpleYaml(path, name);
+  const SimpleYaml yaml = readSimpleYaml(path, name);
   EurocCameraYaml out;
   out.R_BC = yamlRotationOfT_BS(yaml, name);
   if (const auto rate = yamlString(yaml, "rate_hz")) {
@@ -510,7 +465,7 @@ ImportReport importEuroc(const std::string& srcDir, const std::string& outDir,
   std::optional<double> imuRateHz;
   if (haveImu && fs::exists(imuDir / "sensor.yaml", ec)) {
     const std::string name = rel("imu0/sensor.yaml");
-    const YamlMap yaml = readSimpleYaml(imuDir / "sensor.yaml", name);
+    const SimpleYaml yaml = readSimpleYaml(imuDir / "sensor.yaml", name);
     if (const auto R = yamlRotationOfT_BS(yaml, name)) {
       R_BI = *R;
       R_BI_from = name + " T_BS";

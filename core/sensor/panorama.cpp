@@ -244,7 +244,7 @@ Panorama Panorama::fromImage(const cv::Mat& image, const std::string& name) {
   return p;
 }
 
-Panorama Panorama::load(const std::string& path) {
+ImageHeader readPanoramaHeader(const std::string& path) {
   std::error_code ec;
   const std::filesystem::file_status status = std::filesystem::status(path, ec);
   if (status.type() == std::filesystem::file_type::none)
@@ -270,6 +270,11 @@ Panorama Panorama::load(const std::string& path) {
                         ", more than the largest panorama read (" +
                         std::to_string(kMaxPanoramaWidthPx) + "x" +
                         std::to_string(kMaxPanoramaWidthPx / 2) + ")");
+  return *header;
+}
+
+Panorama Panorama::load(const std::string& path) {
+  readPanoramaHeader(path);
   enableOpenExr();
   cv::Mat image;
   try {

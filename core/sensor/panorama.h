@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/sensor/camera.h"
+#include "core/util/image_header.h"
 
 namespace vantage {
 
@@ -23,6 +24,12 @@ class PanoramaError : public std::runtime_error {
 inline constexpr int kMaxPanoramaWidthPx = 16384;
 // The largest panorama file read, compressed.
 inline constexpr size_t kMaxPanoramaFileBytes = size_t{1} << 30;
+
+// The header of a panorama file, read before anything is decoded: a regular file holding a
+// JPEG, PNG or OpenEXR image, 2:1, at most kMaxPanoramaWidthPx wide. Throws PanoramaError
+// naming the file and what is wrong ("a panorama must be 2:1 (width = 2 x height), got JPEG
+// 4000x3000, 8-bit colour").
+ImageHeader readPanoramaHeader(const std::string& path);
 
 class Panorama {
  public:

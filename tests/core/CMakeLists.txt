@@ -14,6 +14,7 @@ vantage_add_test(core/util bounded_file util/bounded_file_test.cpp)
 vantage_add_test(core/util bounded_json util/bounded_json_test.cpp)
 vantage_add_test(core/util confined_path util/confined_path_test.cpp)
 vantage_add_test(core/util image_header util/image_header_test.cpp)
+vantage_add_test(core/util simple_yaml util/simple_yaml_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
 # its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
 set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
@@ -46,6 +47,7 @@ vantage_add_test(core/runtime registration_error runtime/registration_error_test
 # io/
 vantage_add_test(core/io recording io/recording_test.cpp)
 vantage_add_test(core/io dataset_import io/dataset_import_test.cpp)
+vantage_add_test(core/io camera_import io/camera_import_test.cpp)
 vantage_add_test(core/io live_source io/live_source_test.cpp)
 # Opening a device index probes every capture backend; OpenCV's gphoto2 backend leaks in
 # libgphoto2's USB scan (LeakSanitizer sees it). The test is about V4L2 and files.

@@ -334,7 +334,12 @@ TEST(Euroc, BadInputNamesFileLineAndField) {
   test::setCsvField(gt, 2, 4, qw);
 
   std::string yaml = test::readText(mav0 / "cam0" / "sensor.yaml");
-  test::writeText(mav0 / "cam0" / "sensor.yaml", yaml + "distortion_model: equidistant\n");
+  std::string equidistant = yaml;
+  const size_t model = equidistant.find("distortion_model:");
+  ASSERT_NE(model, std::string::npos);
+  equidistant.replace(model, equidistant.find('\n', model) - model,
+                      "distortion_model: equidistant");
+  test::writeText(mav0 / "cam0" / "sensor.yaml", equidistant);
   EXPECT_THAT(importError(seq, next()),
               HasSubstr("mav0/cam0/sensor.yaml: distortion_model: 'equidistant' is not supported"));
   test::writeText(mav0 / "cam0" / "sensor.yaml", yaml);
