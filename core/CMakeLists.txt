@@ -16,6 +16,8 @@ add_library(vantage_core STATIC
   util/file_lock.cpp
   util/file_lock.h
   util/file_stamp.h
+  util/folder_listing.cpp
+  util/folder_listing.h
   util/image_header.cpp
   util/image_header.h
   util/json_pointer.h
@@ -113,6 +115,8 @@ add_library(vantage_core STATIC
   authoring/document_files.h
   authoring/landmark_editor.cpp
   authoring/landmark_editor.h
+  authoring/new_spot.cpp
+  authoring/new_spot.h
   authoring/operator_messages.h
   authoring/project_file.cpp
   authoring/project_file.h
@@ -122,6 +126,8 @@ add_library(vantage_core STATIC
   authoring/recent_files.h
   authoring/recovery_file.cpp
   authoring/recovery_file.h
+  authoring/remembered_folders.cpp
+  authoring/remembered_folders.h
   authoring/site_wireframes.cpp
   authoring/site_wireframes.h
   authoring/source_feed.cpp

@@ -41,6 +41,7 @@ AuthoringSession::Parts::Parts(OpenedFiles opened, RecentFiles& recent,
 AuthoringSession::AuthoringSession(const AuthoringSessionOptions& options)
     : options_(options),
       recent_(options.recentFilesPath),
+      folders_(options.rememberedFoldersPath),
       guard_(UnsavedWorkGuard::Hooks{[this] { return isOpen() && files().dirty(); },
                                      [this] { return trySave(); },
                                      [this] {
@@ -56,8 +57,12 @@ Status AuthoringSession::open(const std::string& path) {
   try {
     opened = DocumentFiles::read(path);
   } catch (const std::exception& e) {
-    return Failure{e.what()};
+    // Not a project or a site: an image or a recording offers a spot instead of the
+    // reader's message about bytes it did not expect.
+    offer_ = newSpotOfferFor(path);
+    return Failure{offer_ ? offer_->what : e.what()};
   }
+  offer_.reset();
   parts_.reset();  // the old source stops before the new one starts
   parts_ = std::make_unique<Parts>(std::move(opened), recent_, options_, panoramas_);
   if (!files().recoveryProblem().empty())
@@ -68,7 +73,7 @@ Status AuthoringSession::open(const std::string& path) {
 
 void AuthoringSession::openReporting(const std::string& path) {
   const Status opened = open(path);
-  if (!opened) messages_.report(opened.why());
+  if (!opened && !offer_) messages_.report(opened.why());
 }
 
 std::string AuthoringSession::title() const {
@@ -119,6 +124,12 @@ void AuthoringSession::setManualHead(bool manual) {
   const Mat3 start = source().frameTruthR_VW().value_or(Ry(calibration().thetaVW0Deg()));
   source().switchHead(manual, site(), start);
   files().setSourceSettings(source().settings());
+}
+
+Result<SpotFiles> AuthoringSession::createSpot(const NewSpot& spot, bool replaceExisting) {
+  Result<SpotFiles> written = writeNewSpot(spot, replaceExisting);
+  if (written) guard_.requestOpen(written->projectPath);
+  return written;
 }
 
 void AuthoringSession::restoreRecovery() {

@@ -18,15 +18,19 @@
 
 #include <cassert>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "core/authoring/action_result.h"
 #include "core/authoring/assistant_observations.h"
 #include "core/authoring/calibration_workflow.h"
 #include "core/authoring/document_files.h"
 #include "core/authoring/landmark_editor.h"
+#include "core/authoring/new_spot.h"
 #include "core/authoring/operator_messages.h"
 #include "core/authoring/recent_files.h"
+#include "core/authoring/remembered_folders.h"
 #include "core/authoring/site_wireframes.h"
 #include "core/authoring/source_feed.h"
 #include "core/authoring/unsaved_work_guard.h"
@@ -41,6 +45,8 @@ struct AuthoringSessionOptions {
   bool startPaused = false;          // the source starts paused (tests step it)
   bool pacedSource = true;           // false: frames as fast as the source gives them
   std::string recentFilesPath = RecentFiles::defaultStorePath();  // "" keeps them in memory
+  // Where the file browsers' last folders are kept; "" keeps them in memory.
+  std::string rememberedFoldersPath = RememberedFolders::defaultStorePath();
   // The operator's opt-in (vantage --allow-camera-pipeline): a live camera that is exactly
   // this GStreamer pipeline or URL is opened; any other one is refused as always.
   std::string allowedCameraPipeline;
@@ -55,7 +61,8 @@ class AuthoringSession {
 
   // Opens a project file, or a site file (then run on the default simulator settings), with
   // fresh parts. On failure the reason names the file and the session is unchanged. Does not
-  // ask about unsaved work (unsavedWork().requestOpen does).
+  // ask about unsaved work (unsavedWork().requestOpen does). An image or a recording folder
+  // is not opened: it offers a new viewing spot from it instead (newSpotOffer()).
   Status open(const std::string& path);
   bool isOpen() const { return parts_ != nullptr; }
   std::string title() const;  // "demo - site.json * - Vantage"; "Vantage" when none is open
@@ -80,6 +87,9 @@ class AuthoringSession {
   void setManualHead(bool manual);
   // Restores the unsaved work found at open: an undoable replacement of the site.
   void restoreRecovery();
+  // File > New viewing spot: writes the spot's project and site (writeNewSpot) and opens
+  // the project, after asking about unsaved work when there is some.
+  Result<SpotFiles> createSpot(const NewSpot& spot, bool replaceExisting);
 
   // --- the parts of the open site; isOpen() only
   DocumentFiles& files() { return part(&Parts::files); }
@@ -101,6 +111,11 @@ class AuthoringSession {
   UnsavedWorkGuard& unsavedWork() { return guard_; }
   OperatorMessages& messages() { return messages_; }
   RecentFiles& recentFiles() { return recent_; }
+  RememberedFolders& folders() { return folders_; }
+  // The new spot that the last open of an image or a recording folder offered, until taken
+  // (the view shows it instead of a message).
+  const std::optional<NewSpotOffer>& newSpotOffer() const { return offer_; }
+  std::optional<NewSpotOffer> takeNewSpotOffer() { return std::exchange(offer_, std::nullopt); }
 
  private:
   // Everything of one open site, built together (in this order) and dropped together.
@@ -124,7 +139,9 @@ class AuthoringSession {
 
   AuthoringSessionOptions options_;
   RecentFiles recent_;
+  RememberedFolders folders_;
   OperatorMessages messages_;
+  std::optional<NewSpotOffer> offer_;
   UnsavedWorkGuard guard_;
   std::shared_ptr<PanoramaCache> panoramas_;
   std::unique_ptr<Parts> parts_;

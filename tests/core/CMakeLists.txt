@@ -15,6 +15,7 @@ vantage_add_test(core/util bounded_json util/bounded_json_test.cpp)
 vantage_add_test(core/util confined_path util/confined_path_test.cpp)
 vantage_add_test(core/util image_header util/image_header_test.cpp)
 vantage_add_test(core/util simple_yaml util/simple_yaml_test.cpp)
+vantage_add_test(core/util folder_listing util/folder_listing_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
 # its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
 set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
@@ -85,6 +86,8 @@ vantage_add_test(core/authoring authoring_session authoring/authoring_session_te
 vantage_add_test(core/authoring authoring_landmarks authoring/authoring_landmarks_test.cpp)
 vantage_add_test(core/authoring project_source authoring/project_source_test.cpp)
 vantage_add_test(core/authoring site_wireframes authoring/site_wireframes_test.cpp)
+vantage_add_test(core/authoring new_spot authoring/new_spot_test.cpp)
+vantage_add_test(core/authoring remembered_folders authoring/remembered_folders_test.cpp)
 
 # Each layer includes only itself and the layers before it; nothing under core/ lies outside
 # a layer folder.
