@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   if (const Status opened = session.open(file.empty() ? demoProject() : file); !opened) {
     std::fprintf(stderr, "vantage: %s\n", vantage::terminalSafe(opened.why()).c_str());
     if (scripted) return 1;
-    session.messages().report(opened.why());
+    if (!session.newSpotOffer()) session.messages().report(opened.why());  // else: offered
   }
 
   vantage::ui::VantageUi ui;

@@ -22,12 +22,16 @@ add_library(vantage_ui STATIC
   actions.h
   assistant_panel.cpp
   calibration_panel.cpp
+  file_browser.cpp
+  file_browser.h
   help_window.cpp
   image_view.cpp
   image_view.h
   keys.h
   landmark_panel.cpp
   main_menu.cpp
+  new_spot_dialog.cpp
+  new_spot_dialog.h
   panels.h
   shortcuts.h
   source_panel.cpp

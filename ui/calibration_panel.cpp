@@ -28,16 +28,35 @@ void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) 
   const Site& site = session.site();
   CalibrationWorkflow& calibration = session.calibration();
   const bool aligning = calibration.stage() == WorkflowStage::kAligning;
+  const bool noModel = session.wireframes().models().empty();
   ImGui::TextColored(aligning ? ImVec4(1, 0.8f, 0.2f, 1) : ImVec4(0.4f, 1, 0.4f, 1), "%s",
-                     aligning ? "1. Align: turn until the wireframe matches, press Space"
-                              : "2. Tune theta_SV: Left/Right (Shift: fine)");
+                     !aligning ? "2. Tune theta_SV: Left/Right (Shift: fine)"
+                     : noModel ? "1. Align: no model; look along theta_VW^0, press Space"
+                               : "1. Align: turn until the wireframe matches, press Space");
+  if (noModel) {
+    // Nothing to match on the image: the operator needs another way to a known direction.
+    const SourceSettings& source = session.files().project().source;
+    const std::string how =
+        source.kind == SourceKind::kSimulator && !source.simulator.manualHead
+            ? "The simulated head holds theta_VW^0 for the first " +
+                  numberText(source.simulator.holdSec) + " s: press Space during the hold."
+            : "Point the camera along a direction whose azimuth you know, type it as "
+              "theta_VW^0 and press Space.";
+    ImGui::PushTextWrapPos(0.0f);
+    ImGui::TextDisabled(
+        "No wireframe model: nothing on the image to align to. %s Then tune theta_SV with the "
+        "assistant's landmark clicks (P, Shift+click the same point in several views), or add "
+        "a model (.gltf/.glb): File > New viewing spot.",
+        how.c_str());
+    ImGui::PopTextWrapPos();
+  }
 
   double thetaVW0 = calibration.thetaVW0Deg();
   ImGui::BeginDisabled(!aligning);
   ImGui::SetNextItemWidth(140);
   if (ImGui::InputDouble("theta_VW^0 (deg)", &thetaVW0, 1.0, 10.0, "%.2f"))
     calibration.setThetaVW0Deg(thetaVW0);
-  ImGui::TextDisabled("click a cue on the image to centre it");
+  if (!noModel) ImGui::TextDisabled("click a cue on the image to centre it");
   if (ImGui::Button("Capture R_ST^0  [Space]")) calibration.capture();
   ImGui::EndDisabled();
   if (!aligning) {

@@ -11,6 +11,8 @@ constexpr int kLeftBracket = 91;
 constexpr int kRightBracket = 93;
 constexpr int kEscape = 256;
 constexpr int kEnter = 257;
+constexpr int kTab = 258;
+constexpr int kBackspace = 259;
 constexpr int kDelete = 261;
 constexpr int kRight = 262;
 constexpr int kLeft = 263;
@@ -18,6 +20,7 @@ constexpr int kDown = 264;
 constexpr int kUp = 265;
 constexpr int kHome = 268;
 constexpr int kF1 = 290;
+constexpr int kKeypadEnter = 335;
 constexpr int letter(char c) { return c; }  // 'A'..'Z'
 
 }  // namespace vantage::ui::keys

@@ -13,15 +13,26 @@ namespace {
 const char* kUnsavedPopup = "Unsaved changes";
 const char* kRecoveryPopup = "Recover unsaved work?";
 const char* kMessagePopup = "Message";
-const char* kOpenPopup = "Open";
+const char* kOfferPopup = "Not a project";
 const char* kSaveAsPopup = "Save site as";
 const char* kExportPopup = "Export site file";
+
+// Opening takes projects and sites, and images and recordings (which offer a new spot).
+const BrowseFor kOpenFor{"open",
+                         "Open a project or site file (an image or a recording: a new spot)",
+                         {".json", ".exr", ".png", ".jpg", ".jpeg"},
+                         false,
+                         false,
+                         "meta.json"};
+const BrowseFor kSiteFileFor{"site-file", "Save the site file as", {".json"}, false, true, ""};
+const BrowseFor kExportFor{"export", "Export the site file to", {".json"}, false, true, ""};
 
 }  // namespace
 
 void MainMenu::draw(AuthoringSession& session, ViewState& view) {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("New viewing spot...", "Ctrl+N")) view.newSpotDialog = true;
     if (ImGui::MenuItem("Open...", "Ctrl+O")) view.openDialog = true;
     if (ImGui::BeginMenu("Open recent", !session.recentFiles().paths().empty())) {
       for (const std::string& p : session.recentFiles().paths())
@@ -71,10 +82,14 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
   auto placeNext = [&] { ImGui::SetNextWindowPos(centre, ImGuiCond_Always, ImVec2(0.5f, 0.5f)); };
 
   if (view.openDialog) {
-    ImGui::OpenPopup(kOpenPopup);
     std::snprintf(path_, sizeof path_, "%s",
                   session.isOpen() ? session.files().basePath().c_str() : "");
+    openBrowser_.open(kOpenFor, path_, sizeof path_, session.folders());
     view.openDialog = false;
+  }
+  if (view.newSpotDialog) {
+    newSpot_.open(defaultNewSpot());
+    view.newSpotDialog = false;
   }
   if (view.saveAsDialog) {
     ImGui::OpenPopup(kSaveAsPopup);
@@ -97,8 +112,12 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     ImGui::TextUnformatted("The site file for the runtime, checked as it will load it.");
     ImGui::SetNextItemWidth(560);
     if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
-    const bool enter = ImGui::InputText("site file##export", exportPath_, sizeof exportPath_,
+    const bool enter = ImGui::InputText("##export", exportPath_, sizeof exportPath_,
                                         ImGuiInputTextFlags_EnterReturnsTrue);
+    ImGui::SameLine();
+    if (ImGui::Button("Browse..."))
+      dialogBrowser_.open(kExportFor, exportPath_, sizeof exportPath_, session.folders());
+    dialogBrowser_.draw(session.folders());
     if (!exportError_.empty())
       ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", exportError_.c_str());
     if (ImGui::Button("Export") || enter) {
@@ -117,28 +136,39 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
+  if (openBrowser_.draw(session.folders())) session.unsavedWork().requestOpen(path_);
+  newSpot_.draw(session);
+
+  // An image or a recording opened: a new spot from it, instead of a reader's message.
+  if (!offer_ && session.newSpotOffer()) {
+    offer_ = session.takeNewSpotOffer();
+    ImGui::OpenPopup(kOfferPopup);
+  }
   placeNext();
-  if (ImGui::BeginPopupModal(kOpenPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::TextUnformatted(
-        "A project (project.json) or a site file (.json); or drop one on the window.");
-    ImGui::SetNextItemWidth(560);
-    const bool enter =
-        ImGui::InputText("##path", path_, sizeof path_, ImGuiInputTextFlags_EnterReturnsTrue);
-    for (const std::string& p : session.recentFiles().paths())
-      if (ImGui::Selectable(p.c_str())) std::snprintf(path_, sizeof path_, "%s", p.c_str());
-    if (ImGui::Button("Open") || enter) {
-      session.unsavedWork().requestOpen(path_);
+  if (ImGui::BeginPopupModal(kOfferPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::TextUnformatted(offer_ ? displaySafe(offer_->what).c_str() : "");
+    ImGui::TextUnformatted("A new viewing spot can start from it: its project and site file.");
+    if (ImGui::Button("New viewing spot from it...") && offer_) {
+      newSpot_.open(offer_->spot);
+      offer_.reset();
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
-    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    if (ImGui::Button("Cancel")) {
+      offer_.reset();
+      ImGui::CloseCurrentPopup();
+    }
     ImGui::EndPopup();
   }
   placeNext();
   if (ImGui::BeginPopupModal(kSaveAsPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::SetNextItemWidth(560);
     const bool enter =
-        ImGui::InputText("site file", path_, sizeof path_, ImGuiInputTextFlags_EnterReturnsTrue);
+        ImGui::InputText("##site file", path_, sizeof path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    ImGui::SameLine();
+    if (ImGui::Button("Browse..."))
+      dialogBrowser_.open(kSiteFileFor, path_, sizeof path_, session.folders());
+    dialogBrowser_.draw(session.folders());
     if (ImGui::Button("Save") || enter) {
       session.messages().check(session.files().saveSiteAs(path_), "not saved");
       ImGui::CloseCurrentPopup();

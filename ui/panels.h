@@ -4,9 +4,12 @@
 
 #include <imgui.h>
 
+#include <optional>
 #include <string>
 
 #include "core/authoring/authoring_session.h"
+#include "ui/file_browser.h"
+#include "ui/new_spot_dialog.h"
 #include "ui/view_state.h"
 
 namespace vantage::ui {
@@ -44,8 +47,9 @@ class StatusBar {
   void draw(const AuthoringSession& session, ImVec2 pos, ImVec2 size);
 };
 
-// Menus, the open / save-as dialogs (path entry and recent files), the questions about
-// unsaved work and recovery, messages, and the help window.
+// Menus, the open (a file browser), new spot, save-as and export dialogs, the offer of a
+// new spot for an opened image or recording, the questions about unsaved work and recovery,
+// messages, and the help window.
 class MainMenu {
  public:
   void draw(AuthoringSession& session, ViewState& view);
@@ -56,6 +60,10 @@ class MainMenu {
   char exportPath_[1024] = "";
   std::string exportError_;
   std::string message_;
+  std::optional<NewSpotOffer> offer_;
+  NewSpotDialog newSpot_;
+  FileBrowser openBrowser_;    // File > Open, at the top level
+  FileBrowser dialogBrowser_;  // inside the save-as and export dialogs
 };
 
 // Paper 3.2-3.3: the landmarks (thumbnails, quality, rename, disable, delete, recapture),

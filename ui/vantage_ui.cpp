@@ -63,6 +63,7 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
     if (e.repeat) return;
     if (key == keys::letter('Q')) session.unsavedWork().requestQuit();
     if (key == keys::letter('O')) view_.openDialog = true;
+    if (key == keys::letter('N')) view_.newSpotDialog = true;
     if (key == keys::letter('E') && session.isOpen()) view_.exportDialog = true;
     if (key == keys::letter('S')) {
       if (e.shift)

@@ -23,6 +23,7 @@ struct ViewState {
   float loupeMagnification = 4.0f;
   bool showHelp = false;
   bool openDialog = false;
+  bool newSpotDialog = false;
   bool saveAsDialog = false;
   bool exportDialog = false;
   // The verification view: the wireframe with and without the drift correction (paper

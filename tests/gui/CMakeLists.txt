@@ -20,4 +20,11 @@ if(XVFB_RUN AND XDOTOOL)
                    $<TARGET_FILE:vantage_window_check> $<TARGET_FILE:vantage-track>)
   set_tests_properties(gui/vantage_landmarks PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
                        TIMEOUT 400)
+  # A new viewing spot from the courtyard panorama through the dialog (Ctrl+N), opened.
+  add_test(NAME gui/vantage_new_spot
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash
+                   ${CMAKE_CURRENT_SOURCE_DIR}/vantage_new_spot_test.sh $<TARGET_FILE:vantage>
+                   $<TARGET_FILE:vantage_window_check> ${VANTAGE_DATA_DIR}/courtyard.exr)
+  set_tests_properties(gui/vantage_new_spot PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
+                       TIMEOUT 120)
 endif()

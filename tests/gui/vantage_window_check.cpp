@@ -13,6 +13,13 @@
 //   track DIR BOUND IN_VIEW_BOUND  vantage-track's output: corrected p99 below the
 //                          uncorrected p99 and below BOUND px over the run, and below
 //                          IN_VIEW_BOUND px over the frames where a landmark was used
+//   newspot DIR NAME HFOV PANORAMA  DIR/project.json and its site as the new-spot dialog
+//                          writes them: they load and validate, the site is NAME with a 640 x
+//                          480 camera of HFOV deg (square pixels), uncalibrated, the source
+//                          the simulator on PANORAMA, no models
+//   view PNG DIR READY     the screenshot shows DIR's simulator view at the hold (its first
+//                          frame) where READY ("frame x y scale" of --ready-file) puts the
+//                          image: grey-level correlation above 0.9
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -219,6 +226,78 @@ int track(const std::string& dir, double boundPx, double boundInViewPx) {
   return 0;
 }
 
+int newSpot(const std::string& dir, const std::string& name, double hfovDeg,
+            const std::string& panorama) {
+  const std::string projectPath = dir + "/project.json";
+  const Project project = loadProject(projectPath);
+  const std::string sitePath = resolveProjectPath(projectPath, project.sitePath);
+  for (const SiteProblem& p : validateSite(sitePath)) return fail(sitePath + ": " + p.toString());
+  const Site site = loadSite(sitePath);
+  const CameraIntrinsics expected = CameraIntrinsics::fromFov(640, 480, hfovDeg);
+  std::printf("%s: project '%s', site '%s', camera %dx%d fx %.3f fy %.3f (%.2f x %.2f deg), %s\n",
+              dir.c_str(), project.name.c_str(), site.name.c_str(), site.camera.width,
+              site.camera.height, site.camera.fx, site.camera.fy, site.camera.hfovDeg(),
+              site.camera.vfovDeg(), project.source.simulator.panorama.c_str());
+  if (project.name != name || site.name != name) return fail("the spot is not named " + name);
+  if (site.camera.width != 640 || site.camera.height != 480 ||
+      std::abs(site.camera.fx - expected.fx) > 1e-9 ||
+      std::abs(site.camera.fy - expected.fy) > 1e-9)
+    return fail("the site's camera is not 640x480 at the typed field of view");
+  if (site.calibrationInfo.calibrated || !site.landmarks.empty())
+    return fail("a new site is not calibrated and has no landmarks");
+  if (project.source.kind != SourceKind::kSimulator ||
+      fs::path(findPanorama(project.source.simulator.panorama, projectPath)).lexically_normal() !=
+          fs::path(panorama).lexically_normal())
+    return fail("the source is not the simulator on " + panorama);
+  if (!project.modelPaths.empty() || !site.models.empty())
+    return fail("models where none was chosen");
+  return 0;
+}
+
+int view(const std::string& png, const std::string& dir, const std::string& readyPath) {
+  const cv::Mat shot = cv::imread(png, cv::IMREAD_GRAYSCALE);
+  if (shot.empty()) return fail("cannot read " + png);
+  std::ifstream ready(readyPath);
+  double frame = 0, x0 = 0, y0 = 0, scale = 0;
+  if (!(ready >> frame >> x0 >> y0 >> scale) || scale <= 0) return fail("cannot read " + readyPath);
+  Simulator sim = projectSimulator(dir, 1.0);
+  SourceStep step;
+  if (!sim.next(step)) return fail("the simulator gave no frame");
+  // The frame's pixels where the view draws them, against the rendered frame itself.
+  std::vector<double> a, b;
+  for (int v = 0; v < step.image.rows; v += 4) {
+    for (int u = 0; u < step.image.cols; u += 4) {
+      const int sx = static_cast<int>(x0 + (u + 0.5) * scale),
+                sy = static_cast<int>(y0 + (v + 0.5) * scale);
+      if (sx < 0 || sy < 0 || sx >= shot.cols || sy >= shot.rows) continue;
+      a.push_back(step.image.at<uint8_t>(v, u));
+      b.push_back(shot.at<uint8_t>(sy, sx));
+    }
+  }
+  if (a.size() < 1000) return fail("the image lies outside the screenshot");
+  auto meanOf = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s / static_cast<double>(v.size());
+  };
+  const double ma = meanOf(a), mb = meanOf(b);
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  const double zncc = saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+  const double stddev = std::sqrt(sbb / static_cast<double>(b.size()));
+  std::printf(
+      "%s: the view's %zu samples against the simulator's frame: correlation %.3f, grey "
+      "stddev %.1f\n",
+      png.c_str(), a.size(), zncc, stddev);
+  if (stddev < 10) return fail("the image view is blank");
+  if (zncc < 0.9) return fail("the image view does not show the spot's panorama view");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -231,6 +310,9 @@ int main(int argc, char** argv) {
     if (cmd == "mounting" && argc == 3) return mounting(argv[2]);
     if (cmd == "landmarks" && argc == 4) return landmarks(argv[2], std::stoi(argv[3]));
     if (cmd == "track" && argc == 5) return track(argv[2], std::stod(argv[3]), std::stod(argv[4]));
+    if (cmd == "newspot" && argc == 6)
+      return newSpot(argv[2], argv[3], std::stod(argv[4]), argv[5]);
+    if (cmd == "view" && argc == 5) return view(argv[2], argv[3], argv[4]);
     std::fprintf(stderr, "usage: %s prepare DIR | verify DIR THETA_SV | screenshot PNG\n", argv[0]);
     return 2;
   } catch (const std::exception& e) {

@@ -2,3 +2,6 @@
 vantage_add_test(ui panels_headless panels_headless_test.cpp)
 target_link_libraries(test_ui_panels_headless PRIVATE vantage_ui)
 target_include_directories(test_ui_panels_headless PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+vantage_add_test(ui new_spot_dialog new_spot_dialog_test.cpp)
+target_link_libraries(test_ui_new_spot_dialog PRIVATE vantage_ui)
+target_include_directories(test_ui_new_spot_dialog PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

@@ -5,48 +5,16 @@
 #include <imgui.h>
 
 #include "tests/core/demo_project_fixture.h"
+#include "tests/ui/headless_imgui.h"
 #include "ui/keys.h"
 #include "ui/vantage_ui.h"
 
 namespace vantage {
 namespace {
 
-class HeadlessImGui {
- public:
-  HeadlessImGui() {
-    ImGui::CreateContext();
-    ImGuiIO& io = ImGui::GetIO();
-    io.IniFilename = nullptr;
-    io.DisplaySize = ImVec2(1280, 800);
-    io.DeltaTime = 1.0f / 60.0f;
-    unsigned char* pixels = nullptr;
-    int w = 0, h = 0;
-    io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);
-  }
-  ~HeadlessImGui() { ImGui::DestroyContext(); }
-
-  // One frame; `key` (a GLFW code) is pressed during it when not -1, as the window's key
-  // callback reports it.
-  ImDrawData* frame(ui::VantageUi& ui, AuthoringSession& session, int key = -1, bool shift = false,
-                    bool ctrl = false) {
-    ImGuiIO& io = ImGui::GetIO();
-    std::vector<ui::KeyEvent> keys;
-    if (key >= 0) {
-      io.KeysDown[key] = true;
-      keys.push_back({key, ctrl, shift, false, false});
-    }
-    io.KeyShift = shift;
-    io.KeyCtrl = ctrl;
-    ImGui::NewFrame();
-    ui.draw(session, nullptr, keys);
-    ImGui::Render();
-    if (key >= 0) io.KeysDown[key] = false;
-    return ImGui::GetDrawData();
-  }
-};
-
-// A frame with nothing held, so that the next press is a fresh one.
-void release(HeadlessImGui& imgui, ui::VantageUi& ui, AuthoringSession& s) { imgui.frame(ui, s); }
+using test::click;
+using test::HeadlessImGui;
+using test::release;
 
 TEST(PanelsHeadless, EveryPanelRunsAndShortcutsDriveTheWorkflow) {
   test::TempDir dir;
@@ -110,17 +78,6 @@ TEST(PanelsHeadless, EveryPanelRunsAndShortcutsDriveTheWorkflow) {
     s.update(0.0);
     imgui.frame(ui, s);
   }
-}
-
-// A left click at screen position `at`: pressed during one frame, released in the next.
-void click(HeadlessImGui& imgui, ui::VantageUi& ui, AuthoringSession& s, ImVec2 at) {
-  ImGuiIO& io = ImGui::GetIO();
-  io.MousePos = at;
-  imgui.frame(ui, s);  // hover first
-  io.MouseDown[0] = true;
-  imgui.frame(ui, s);
-  io.MouseDown[0] = false;
-  imgui.frame(ui, s);
 }
 
 TEST(PanelsHeadless, LandmarkAndVerificationPanelsDriveTheSession) {

@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# Drives `vantage` in a window (run under xvfb-run by ctest) through a new viewing spot with
+# nothing prepared: from the demo, Ctrl+N, type the name, the folder and the courtyard
+# panorama, the camera by its horizontal field of view, Enter. Then the written project and
+# site must load as chosen, and the window must show the courtyard's view (the simulator's
+# frame at the hold, correlated against the screenshot where the view draws the image).
+# Prints the operator's actions and the time they took.
+#   vantage_new_spot_test.sh VANTAGE_EXE CHECK_EXE PANORAMA
+# VANTAGE_KEEP_SHOTS=DIR keeps the dialog's screenshot as DIR/vantage-new-spot.png.
+set -euo pipefail
+vantage=$1
+check=$2
+panorama=$3
+work=$(mktemp -d)
+pid=
+cleanup() {
+  [ -n "$pid" ] && kill "$pid" 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+export XDG_STATE_HOME="$work/state"
+[ -f "$panorama" ] || { echo "no panorama $panorama (scripts/setup.sh extracts it)"; exit 1; }
+
+# The demo (the tool's default) first, as an operator starts it: its first frame gives where
+# the image view draws a 640 x 480 image, the new spot's size too.
+"$vantage" --ready-file "$work/ready" --shot-prefix "$work/shot" >"$work/vantage.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  [ -f "$work/ready" ] && break
+  kill -0 "$pid" 2>/dev/null || { cat "$work/vantage.log"; echo "vantage exited early"; exit 1; }
+  sleep 0.1
+done
+[ -f "$work/ready" ] || { cat "$work/vantage.log"; echo "no frame within 60 s"; exit 1; }
+win=$(xdotool search --sync --name "Vantage" | head -n 1)
+xdotool windowfocus --sync "$win" || true
+xdotool mousemove --window "$win" 1100 790  # off the image: no loupe in the screenshot
+sleep 0.5
+
+actions=0
+# A key held over a few frames: ImGui 1.86 reads Tab and Enter from the per-frame key state,
+# which misses a press and release within one frame.
+tap() { xdotool keydown "$1"; sleep 0.05; xdotool keyup "$1"; sleep 0.05; actions=$((actions + 1)); }
+type_text() { xdotool type --delay 15 "$1"; sleep 0.05; actions=$((actions + 1)); }
+start=$(date +%s.%N)
+xdotool key ctrl+n
+actions=$((actions + 1))
+sleep 0.3
+type_text "Courtyard"
+tap Tab
+type_text "$work/courtyard"
+tap Tab
+type_text "$panorama"
+tap Tab  # width 640
+tap Tab  # height 480
+tap Tab  # horizontal field of view
+type_text "60"
+sleep 0.2
+xdotool key F12  # the filled dialog, for the documentation
+sleep 0.3
+tap Return
+# The spot opens: its name in the window's title, then its first frames.
+for _ in $(seq 1 100); do
+  xdotool search --name "^Courtyard - site.json - Vantage$" >/dev/null 2>&1 && break
+  sleep 0.1
+done
+end=$(date +%s.%N)
+xdotool search --name "^Courtyard - site.json - Vantage$" >/dev/null ||
+  { cat "$work/vantage.log"; echo "the new spot did not open"; exit 1; }
+sleep 1.0
+xdotool key F12  # the new spot, aligning
+sleep 0.5
+xdotool key ctrl+q
+for _ in $(seq 1 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+if kill -0 "$pid" 2>/dev/null; then cat "$work/vantage.log"; echo "vantage did not quit"; exit 1; fi
+wait "$pid" || { cat "$work/vantage.log"; echo "vantage failed"; exit 1; }
+pid=
+cat "$work/vantage.log"
+awk -v a="$actions" -v s="$start" -v e="$end" \
+  'BEGIN { printf "new spot: %d operator actions, %.1f s from Ctrl+N to the spot open\n", a, e - s }'
+
+[ -f "$work/shot-1.png" ] && [ -f "$work/shot-2.png" ] || { echo "no screenshots"; exit 1; }
+if [ -n "${VANTAGE_KEEP_SHOTS:-}" ]; then cp "$work/shot-1.png" "$VANTAGE_KEEP_SHOTS/vantage-new-spot.png"; fi
+"$check" newspot "$work/courtyard" Courtyard 60 "$panorama"
+"$check" view "$work/shot-2.png" "$work/courtyard" "$work/ready"
