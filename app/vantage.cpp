@@ -64,6 +64,41 @@ struct WindowState {
   std::vector<vantage::ui::KeyEvent> keys;  // since the previous frame
 };
 
+// ImGui 1.86 reads the keyboard once a frame from io.KeysDown, so a press and its release
+// within one frame's events (quick typing, a loaded machine, a script) never reach a text
+// field: a lost Tab, Enter or Backspace. Each press the window reported is shown to ImGui as
+// down for one frame, one press of a key a frame, in order. Modifiers are left to the
+// backend, which reads them from the keys' state at each key event: a replayed Shift would
+// turn a later Tab into Shift+Tab.
+class KeyPressReplay {
+ public:
+  // After glfwPollEvents, before ImGui::NewFrame: `presses` are this frame's key events.
+  void apply(GLFWwindow* window, const std::vector<vantage::ui::KeyEvent>& presses) {
+    ImGuiIO& io = ImGui::GetIO();
+    for (const KeyEvent& e : presses) {
+      const bool modifier = e.key >= GLFW_KEY_LEFT_SHIFT && e.key <= GLFW_KEY_RIGHT_SUPER;
+      if (!e.repeat && !modifier && e.key >= 0 && e.key < IM_ARRAYSIZE(io.KeysDown))
+        pending_.push_back(e.key);
+    }
+    for (const int k : shown_)  // shown last frame: up now unless really held
+      if (glfwGetKey(window, k) != GLFW_PRESS) io.KeysDown[k] = false;
+    std::vector<int> shown, later;
+    for (const int k : pending_) {
+      // A second press of a key needs a frame with it up first.
+      const bool again = std::find(shown_.begin(), shown_.end(), k) != shown_.end() ||
+                         std::find(shown.begin(), shown.end(), k) != shown.end();
+      (again ? later : shown).push_back(k);
+    }
+    for (const int k : shown) io.KeysDown[k] = true;
+    shown_ = std::move(shown);
+    pending_ = std::move(later);
+  }
+
+ private:
+  using KeyEvent = vantage::ui::KeyEvent;
+  std::vector<int> pending_, shown_;
+};
+
 WindowState* stateOf(GLFWwindow* w) {
   return static_cast<WindowState*>(glfwGetWindowUserPointer(w));
 }
@@ -159,10 +194,12 @@ int main(int argc, char** argv) {
   int exitCode = 0;
   bool readyWritten = false;
   int shotsTaken = 0;
+  KeyPressReplay keyReplay;
 
   while (!session.unsavedWork().quitApproved()) {
     const auto frameStart = std::chrono::steady_clock::now();
     glfwPollEvents();
+    keyReplay.apply(window, state.keys);
     const auto uiStart = std::chrono::steady_clock::now();
     session.update(nowSec());
     const bool hasFrame = session.isOpen() && session.source().hasFrame();

@@ -77,10 +77,14 @@ void FileBrowser::go(const std::string& folder) {
   std::snprintf(path_, sizeof path_, "%s", what_.folder ? listing_.folder.c_str() : shown.c_str());
 }
 
-std::string FileBrowser::typedPath() const {
-  std::string p = path_;
+std::string expandHome(const std::string& path) {
   const char* home = std::getenv("HOME");
-  if (home && (p == "~" || p.rfind("~/", 0) == 0)) p = home + p.substr(1);
+  if (home && *home && (path == "~" || path.rfind("~/", 0) == 0)) return home + path.substr(1);
+  return path;
+}
+
+std::string FileBrowser::typedPath() const {
+  const std::string p = expandHome(path_);
   if (p.empty()) return listing_.folder;
   fs::path path(p);
   if (path.is_relative()) path = fs::path(listing_.folder) / path;

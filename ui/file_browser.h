@@ -54,6 +54,9 @@ class FileBrowser {
   std::string problem_;
 };
 
+// A typed path with a leading "~" or "~/" read as the home folder, as a shell does.
+std::string expandHome(const std::string& path);
+
 // A path field with a "Browse..." button beside it that opens `browser` for it; true when
 // the text changed (typed or chosen).
 bool pathField(const char* label, char* buf, size_t size, const BrowseFor& what,

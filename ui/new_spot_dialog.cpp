@@ -89,11 +89,12 @@ void NewSpotDialog::open(const NewSpot& spot) {
 
 NewSpot NewSpotDialog::spot() const {
   NewSpot s = base_;
+  auto path = [](const char* typed) { return expandHome(std::string(trim(typed))); };
   s.name = name_;
-  s.folder = std::string(trim(folder_));
+  s.folder = path(folder_);
   s.source.kind = static_cast<SourceKind>(sourceKind_);
-  s.source.simulator.panorama = std::string(trim(panorama_));
-  s.source.recordingPath = std::string(trim(recording_));
+  s.source.simulator.panorama = path(panorama_);
+  s.source.recordingPath = path(recording_);
   s.source.live.camera = std::string(trim(liveCamera_));
   s.source.live.udpPort = udpPort_;
   SpotCamera& c = s.camera;
@@ -107,10 +108,10 @@ NewSpot NewSpotDialog::spot() const {
   c.cx = cx_;
   c.cy = cy_;
   c.distortion = {distortion_[0], distortion_[1], distortion_[2], distortion_[3], distortion_[4]};
-  c.file = std::string(trim(cameraFile_));
+  c.file = path(cameraFile_);
   s.modelPaths.clear();
   for (const auto& m : models_)
-    if (!trim(m.data()).empty()) s.modelPaths.emplace_back(trim(m.data()));  // an unused row
+    if (!trim(m.data()).empty()) s.modelPaths.push_back(path(m.data()));  // else an unused row
   return s;
 }
 
@@ -152,7 +153,8 @@ void NewSpotDialog::drawSource(RememberedFolders& folders) {
   ImGui::RadioButton("panorama (simulator)", &sourceKind_,
                      static_cast<int>(SourceKind::kSimulator));
   ImGui::SameLine();
-  ImGui::RadioButton("recording", &sourceKind_, static_cast<int>(SourceKind::kRecording));
+  if (ImGui::RadioButton("recording", &sourceKind_, static_cast<int>(SourceKind::kRecording)))
+    cameraFrom_ = static_cast<int>(SpotCameraFrom::kRecording);  // its frames' camera, surely
   ImGui::SameLine();
   ImGui::RadioButton("live camera + UDP sensor", &sourceKind_, static_cast<int>(SourceKind::kLive));
   switch (static_cast<SourceKind>(sourceKind_)) {

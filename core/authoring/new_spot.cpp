@@ -29,7 +29,9 @@ constexpr std::chrono::milliseconds kWriteLockWait{2000};
 std::string absolute(const std::string& path) {
   std::error_code ec;
   const fs::path a = fs::absolute(path, ec);
-  return (ec ? fs::path(path) : a).lexically_normal().string();
+  fs::path p = (ec ? fs::path(path) : a).lexically_normal();
+  if (!p.has_filename() && p.has_relative_path()) p = p.parent_path();  // "spot/" is "spot"
+  return p.string();
 }
 
 // A path as the project stores it: relative to the project's folder when inside it.

@@ -37,14 +37,16 @@ xdotool mousemove --window "$win" 1100 790  # off the image: no loupe in the scr
 sleep 0.5
 
 actions=0
-# A key held over a few frames: ImGui 1.86 reads Tab and Enter from the per-frame key state,
-# which misses a press and release within one frame.
-tap() { xdotool keydown "$1"; sleep 0.05; xdotool keyup "$1"; sleep 0.05; actions=$((actions + 1)); }
-type_text() { xdotool type --delay 15 "$1"; sleep 0.05; actions=$((actions + 1)); }
+# Each action given frames of its own: a text field takes the characters typed before a Tab
+# in the same frame (ImGui 1.86 handles characters and keys apart), and ctest may run this
+# beside a test that keeps both cores busy. Keys are tapped, not held: the tool shows each
+# press to ImGui for a frame, and a key held over a slow frame would repeat.
+tap() { xdotool key "$1"; sleep 0.25; actions=$((actions + 1)); }
+type_text() { xdotool type --delay 20 "$1"; sleep 0.25; actions=$((actions + 1)); }
 start=$(date +%s.%N)
 xdotool key ctrl+n
 actions=$((actions + 1))
-sleep 0.3
+sleep 0.5
 type_text "Courtyard"
 tap Tab
 type_text "$work/courtyard"
@@ -64,8 +66,14 @@ for _ in $(seq 1 100); do
   sleep 0.1
 done
 end=$(date +%s.%N)
-xdotool search --name "^Courtyard - site.json - Vantage$" >/dev/null ||
-  { cat "$work/vantage.log"; echo "the new spot did not open"; exit 1; }
+if ! xdotool search --name "^Courtyard - site.json - Vantage$" >/dev/null; then
+  cat "$work/vantage.log"
+  if [ -n "${VANTAGE_KEEP_SHOTS:-}" ] && [ -f "$work/shot-1.png" ]; then
+    cp "$work/shot-1.png" "$VANTAGE_KEEP_SHOTS/vantage-new-spot-failed.png"
+  fi
+  echo "the new spot did not open"
+  exit 1
+fi
 sleep 1.0
 xdotool key F12  # the new spot, aligning
 sleep 0.5

@@ -64,6 +64,7 @@ AuthoringSessionOptions pausedOptions() {
 TEST(NewSpot, WrittenSpotLoadsWithItsCameraSourceAndModels) {
   TempDir dir;
   NewSpot spot = courtyardSpot(dir);
+  spot.folder += "/";  // as typed
   const std::string inside = writeModel(dir / "spot" / "models" / "square.gltf");
   const std::string outside = writeModel(dir / "elsewhere" / "square.glb.gltf");
   spot.modelPaths = {inside, outside};
