@@ -260,6 +260,7 @@ void NewSpotDialog::draw(AuthoringSession& session) {
   const ImVec2 display = ImGui::GetIO().DisplaySize;
   ImGui::SetNextWindowPos(ImVec2(display.x * 0.5f, display.y * 0.5f), ImGuiCond_Appearing,
                           ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowBgAlpha(1.0f);  // a form to read: the panels do not show through
   if (!ImGui::BeginPopupModal(kPopup, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
   RememberedFolders& folders = session.folders();
   if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
