@@ -1,7 +1,7 @@
 #include "ui/new_spot_dialog.h"
 
+#include <algorithm>
 #include <cstdio>
-#include <filesystem>
 
 #include "core/util/message_text.h"
 #include "core/util/text.h"

@@ -1,6 +1,5 @@
 #include "core/authoring/new_spot.h"
 
-#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cmath>
