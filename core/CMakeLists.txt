@@ -16,6 +16,8 @@ add_library(vantage_core STATIC
   util/file_lock.cpp
   util/file_lock.h
   util/file_stamp.h
+  util/folder_listing.cpp
+  util/folder_listing.h
   util/image_header.cpp
   util/image_header.h
   util/json_pointer.h
@@ -23,6 +25,8 @@ add_library(vantage_core STATIC
   util/message_text.h
   util/sha256.cpp
   util/sha256.h
+  util/simple_yaml.cpp
+  util/simple_yaml.h
   util/svg_plot.cpp
   util/svg_plot.h
   util/text.h
@@ -60,6 +64,8 @@ add_library(vantage_core STATIC
   runtime/observation_reason.h
   runtime/registration_error.cpp
   runtime/registration_error.h
+  io/camera_import.cpp
+  io/camera_import.h
   io/dataset_import.cpp
   io/dataset_import.h
   io/live_source.cpp
@@ -109,6 +115,8 @@ add_library(vantage_core STATIC
   authoring/document_files.h
   authoring/landmark_editor.cpp
   authoring/landmark_editor.h
+  authoring/new_spot.cpp
+  authoring/new_spot.h
   authoring/operator_messages.h
   authoring/project_file.cpp
   authoring/project_file.h
@@ -118,6 +126,8 @@ add_library(vantage_core STATIC
   authoring/recent_files.h
   authoring/recovery_file.cpp
   authoring/recovery_file.h
+  authoring/remembered_folders.cpp
+  authoring/remembered_folders.h
   authoring/site_wireframes.cpp
   authoring/site_wireframes.h
   authoring/source_feed.cpp

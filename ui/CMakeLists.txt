@@ -22,6 +22,8 @@ add_library(vantage_ui STATIC
   actions.h
   assistant_panel.cpp
   calibration_panel.cpp
+  file_browser.cpp
+  file_browser.h
   held_keys.cpp
   held_keys.h
   help_window.cpp
@@ -30,6 +32,8 @@ add_library(vantage_ui STATIC
   keys.h
   landmark_panel.cpp
   main_menu.cpp
+  new_spot_dialog.cpp
+  new_spot_dialog.h
   panels.h
   shortcuts.h
   source_panel.cpp
