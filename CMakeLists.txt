@@ -36,11 +36,24 @@ if(VANTAGE_SANITIZE)
   target_link_options(vantage_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
+# Installed tools find libvantage_runtime from where they are (bin/ -> lib/), wherever the
+# prefix is; the build tree's own RPATH is CMake's default.
+file(RELATIVE_PATH VANTAGE_LIB_FROM_BIN "/prefix/${CMAKE_INSTALL_BINDIR}"
+     "/prefix/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_INSTALL_RPATH "$ORIGIN/${VANTAGE_LIB_FROM_BIN}")
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(Threads REQUIRED)
+
+# The layers of core/, lowest first (docs/conventions.md, "Layers"): a file includes only
+# its own layer and those before it. The field runtime's library (vantage_runtime) is the
+# first of them, vantage_core the rest.
+set(VANTAGE_RUNTIME_LAYERS util math sensor vision runtime io site field capi)
+set(VANTAGE_CORE_LAYERS ${VANTAGE_RUNTIME_LAYERS} sim calibration replay authoring)
 
 add_subdirectory(core)
 if(VANTAGE_BUILD_GUI)
@@ -50,6 +63,8 @@ add_subdirectory(app)
 if(VANTAGE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+include(cmake/install.cmake)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -22,3 +22,13 @@ add_executable(vantage-trace vantage_trace.cpp)
 target_link_libraries(vantage-trace PRIVATE vantage_core vantage_warnings CLI11::CLI11)
 add_executable(vantage-track vantage_track.cpp cli_common.h)
 target_link_libraries(vantage-track PRIVATE vantage_core vantage_warnings CLI11::CLI11)
+add_executable(vantage-run vantage_run.cpp)
+target_link_libraries(vantage-run PRIVATE vantage_runtime vantage_warnings CLI11::CLI11)
+
+# Installed with the runtime library (cmake/install.cmake); they find it through their RPATH.
+set(VANTAGE_TOOLS vantage-run vantage-track vantage-site vantage-sim vantage-sensor-send
+    vantage-trace vantage-demo)
+if(VANTAGE_BUILD_GUI)
+  list(APPEND VANTAGE_TOOLS vantage)
+endif()
+install(TARGETS ${VANTAGE_TOOLS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

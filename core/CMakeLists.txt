@@ -1,6 +1,14 @@
-# vantage_core: the library every executable shares. No GLFW, ImGui or OpenGL here
-# (tests/core/no_gui_includes checks it).
-add_library(vantage_core STATIC
+# The layers of core/ (docs/conventions.md, "Layers"), lowest first. The field runtime's
+# library is the first nine; vantage_core adds the simulator, calibration, replay and
+# authoring on top and is what the tools link.
+#
+# vantage_runtime: what an application at a viewing spot links (the site, the sensor and
+# camera inputs, the drift compensation, the C interface). Shared, so that engines with a
+# foreign-function interface can load it; installed with its headers, a CMake package
+# (Vantage::runtime) and a pkg-config file (top-level CMakeLists.txt). No GLFW, ImGui or
+# OpenGL here (tests/core/no_gui_includes checks it), and nothing of the layers above it
+# (-Wl,--no-undefined and tests/core/<layer>/layering check that).
+add_library(vantage_runtime SHARED
   util/atomic_file.cpp
   util/atomic_file.h
   util/base64.cpp
@@ -55,14 +63,77 @@ add_library(vantage_core STATIC
   runtime/drift_corrector.h
   runtime/registration_error.cpp
   runtime/registration_error.h
+  io/background_recording_writer.cpp
+  io/background_recording_writer.h
   io/dataset_import.cpp
   io/dataset_import.h
+  io/live_camera.cpp
+  io/live_camera.h
   io/live_source.cpp
   io/live_source.h
+  io/live_source_error.h
   io/recording.cpp
   io/recording.h
+  io/sensor_input.cpp
+  io/sensor_input.h
+  io/sensor_intake.cpp
+  io/sensor_intake.h
+  io/sensor_line.cpp
+  io/sensor_line.h
+  io/serial_sensor_reader.cpp
+  io/serial_sensor_reader.h
   io/source_runner.cpp
   io/source_runner.h
+  io/stream_clock.cpp
+  io/stream_clock.h
+  io/udp_sensor_receiver.cpp
+  io/udp_sensor_receiver.h
+  site/site.h
+  site/site_document.cpp
+  site/site_document.h
+  site/site_file.cpp
+  site/site_file.h
+  site/site_readiness.cpp
+  site/site_readiness.h
+  field/camera_feed.cpp
+  field/camera_feed.h
+  field/field_faults.cpp
+  field/field_faults.h
+  field/field_runtime.cpp
+  field/field_runtime.h
+  field/field_session.cpp
+  field/field_session.h
+  field/orientation_predictor.cpp
+  field/orientation_predictor.h
+  field/pose_line.cpp
+  field/pose_line.h
+  field/pose_output.cpp
+  field/pose_output.h
+  capi/vantage_runtime.cpp
+  capi/vantage_runtime.h
+)
+add_library(Vantage::runtime ALIAS vantage_runtime)
+set_target_properties(vantage_runtime PROPERTIES
+  EXPORT_NAME runtime
+  VERSION ${PROJECT_VERSION}
+  # 0.x: every minor version may change the ABI.
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(vantage_runtime PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/vantage>)
+set_property(SOURCE site/site_file.cpp capi/vantage_runtime.cpp APPEND PROPERTY
+             COMPILE_DEFINITIONS VANTAGE_VERSION="${PROJECT_VERSION}")
+# Its public headers need Eigen, OpenCV's core and nlohmann-json; the rest stays inside.
+target_link_libraries(vantage_runtime
+  PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE vantage_warnings opencv_imgproc opencv_imgcodecs opencv_videoio TinyGLTF::TinyGLTF)
+if(NOT VANTAGE_SANITIZE)
+  # Every symbol it uses is in what it links (the sanitizers' runtime is the executable's).
+  target_link_options(vantage_runtime PRIVATE -Wl,--no-undefined)
+endif()
+
+# vantage_core: the library every executable of this project shares.
+add_library(vantage_core STATIC
   sim/head_motion.cpp
   sim/head_motion.h
   sim/head_pose_provider.cpp
@@ -72,11 +143,6 @@ add_library(vantage_core STATIC
   sim/sim_random.h
   sim/simulator.cpp
   sim/simulator.h
-  site/site.h
-  site/site_document.cpp
-  site/site_document.h
-  site/site_file.cpp
-  site/site_file.h
   calibration/calibration_assistant.cpp
   calibration/calibration_assistant.h
   calibration/calibration_correspondences.cpp
@@ -121,10 +187,8 @@ add_library(vantage_core STATIC
   authoring/verification_run.h
 )
 target_include_directories(vantage_core PUBLIC ${PROJECT_SOURCE_DIR})
-set_property(SOURCE site/site_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS VANTAGE_VERSION="${PROJECT_VERSION}")
 set_property(SOURCE authoring/project_file.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              VANTAGE_DEFAULT_DATA_DIR="${VANTAGE_DATA_DIR}")
 target_link_libraries(vantage_core
-  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
-         nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE vantage_warnings opencv_calib3d TinyGLTF::TinyGLTF)
+  PUBLIC vantage_runtime opencv_imgproc opencv_imgcodecs opencv_videoio
+  PRIVATE vantage_warnings opencv_calib3d)

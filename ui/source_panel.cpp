@@ -65,7 +65,7 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
     }
     ImGui::Text("t %.2f s   sensor samples %lld", static_cast<double>(source.frameTNs()) * 1e-9,
                 static_cast<long long>(source.sensorSamplesReceived()));
-    if (const std::optional<LiveSourceStatus> l = activeLiveSourceStatus())
+    if (const std::optional<LiveSourceStatus> l = source.liveStatus())
       ImGui::Text("sensor lines malformed %lld, dropped %lld (%lld ahead of the clock)",
                   static_cast<long long>(l->sensorMalformed),
                   static_cast<long long>(l->sensorOutOfOrder + l->sensorAhead),

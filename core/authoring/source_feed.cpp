@@ -152,6 +152,7 @@ double SourceFeed::speed() const { return runner_->speed(); }
 int64_t SourceFeed::frameCount() const { return runner_->frameCount(); }
 bool SourceFeed::ready() const { return runner_->ready(); }
 std::string SourceFeed::error() const { return runner_->error(); }
+std::optional<LiveSourceStatus> SourceFeed::liveStatus() const { return runner_->liveStatus(); }
 
 std::optional<Mat3> SourceFeed::frameTruthR_VW() const {
   if (!frame_.step.truth) return std::nullopt;

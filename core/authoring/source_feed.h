@@ -75,6 +75,8 @@ class SourceFeed {
   int64_t frameCount() const;  // 0 for a live source
   bool ready() const;          // the source has been built
   std::string error() const;   // why the source stopped, "" while it runs
+  // What a live camera + sensor source has taken in (drops and why); nullopt for others.
+  std::optional<LiveSourceStatus> liveStatus() const;
 
   // --- the shown frame
   bool hasFrame() const { return frame_.serial > 0; }

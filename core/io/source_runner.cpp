@@ -126,6 +126,11 @@ int64_t SourceRunner::lastFrameIndex() const {
   return lastFrameIndex_;
 }
 
+std::optional<LiveSourceStatus> SourceRunner::liveStatus() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return liveStatus_;
+}
+
 void SourceRunner::run(Factory factory) {
   std::unique_ptr<Source> source;
   try {
@@ -141,6 +146,7 @@ void SourceRunner::run(Factory factory) {
     camera_ = source->camera();
     fps_ = source->fps();
     frameCount_ = source->frameCount();
+    liveStatus_ = liveSourceStatus(*source);
     ready_ = true;
   }
 
@@ -178,7 +184,10 @@ void SourceRunner::run(Factory factory) {
     } catch (const std::exception& e) {
       problem = e.what();
     }
+    // Read outside the lock (the source's counters are its own), published under it.
+    std::optional<LiveSourceStatus> live = liveSourceStatus(*source);
     lock.lock();
+    liveStatus_ = std::move(live);
     if (!problem.empty()) {
       error_ = problem;
       produced_.notify_all();

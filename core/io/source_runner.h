@@ -10,10 +10,12 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "core/io/live_source.h"
 #include "core/sensor/source.h"
 
 namespace vantage {
@@ -64,6 +66,9 @@ class SourceRunner {
   double fps() const;
   int64_t frameCount() const;
   int64_t lastFrameIndex() const;  // of the newest frame produced, -1 before the first
+  // What a live source (openLiveSource) has taken in, as of its newest step; nullopt for
+  // other sources and before the source is built.
+  std::optional<LiveSourceStatus> liveStatus() const;
 
  private:
   void run(Factory factory);
@@ -83,6 +88,7 @@ class SourceRunner {
   double fps_ = 0.0;
   int64_t frameCount_ = 0;
   int64_t lastFrameIndex_ = -1;
+  std::optional<LiveSourceStatus> liveStatus_;
 
   RunnerFrame newest_;
   uint64_t takenSerial_ = 0;

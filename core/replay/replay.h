@@ -18,6 +18,7 @@
 #include "core/runtime/registration_error.h"
 #include "core/sensor/source.h"
 #include "core/site/site.h"
+#include "core/site/site_readiness.h"
 
 namespace vantage {
 
@@ -26,10 +27,6 @@ class ReplayError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-// Why the site cannot drive the runtime (not calibrated, no landmark enabled, invalid
-// matcher options); empty when it can. siteName names it in the message.
-std::string siteRuntimeProblem(const Site& site, const std::string& siteName);
 
 // Empty when the two cameras are the same (size, focal lengths, principal point and
 // distortion within 1e-6 px), else one line giving both: "camera mismatch: site

@@ -20,3 +20,14 @@ vantage_add_test(app vantage_sensor_send vantage_sensor_send_test.cpp)
 target_compile_definitions(test_app_vantage_sensor_send PRIVATE
   VANTAGE_SENSOR_SEND_EXE="$<TARGET_FILE:vantage-sensor-send>")
 add_dependencies(test_app_vantage_sensor_send vantage-sensor-send)
+vantage_add_test(app vantage_run vantage_run_test.cpp cli_process.h)
+target_compile_definitions(test_app_vantage_run PRIVATE
+  VANTAGE_RUN_EXE="$<TARGET_FILE:vantage-run>" VANTAGE_TRACK_EXE="$<TARGET_FILE:vantage-track>"
+  VANTAGE_SITE_EXE="$<TARGET_FILE:vantage-site>" VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>"
+  VANTAGE_SENSOR_SEND_EXE="$<TARGET_FILE:vantage-sensor-send>")
+add_dependencies(test_app_vantage_run vantage-run vantage-track vantage-site vantage-sim
+                 vantage-sensor-send)
+vantage_add_test(app vantage_run_faults vantage_run_faults_test.cpp cli_process.h)
+target_compile_definitions(test_app_vantage_run_faults PRIVATE
+  VANTAGE_RUN_EXE="$<TARGET_FILE:vantage-run>")
+add_dependencies(test_app_vantage_run_faults vantage-run)

@@ -1,9 +1,8 @@
 # One test binary per unit of core/, in folders that mirror core/'s layers, registered as
 # "core/<layer>/<unit>" (`ctest -R core/vision/` runs one layer).
 
-# The layers of core/, lowest first; a file may include its own layer and those before it
-# (docs/conventions.md, "Layers").
-set(VANTAGE_CORE_LAYERS util math sensor vision runtime io sim site calibration replay authoring)
+# The layers of core/ are VANTAGE_CORE_LAYERS, lowest first (the top-level CMakeLists.txt);
+# a file may include its own layer and those before it (docs/conventions.md, "Layers").
 
 # util/
 vantage_add_test(core/util encoding util/encoding_test.cpp)
@@ -51,6 +50,22 @@ set_property(TEST core/io/live_source APPEND PROPERTY ENVIRONMENT
              "OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0")
 vantage_add_test(core/io source_runner io/source_runner_test.cpp)
 vantage_add_test(core/io recording_seek io/recording_seek_test.cpp)
+vantage_add_test(core/io sensor_line io/sensor_line_test.cpp)
+vantage_add_test(core/io udp_sensor_receiver io/udp_sensor_receiver_test.cpp)
+vantage_add_test(core/io serial_sensor_reader io/serial_sensor_reader_test.cpp)
+vantage_add_test(core/io background_recording_writer io/background_recording_writer_test.cpp)
+
+# site/
+vantage_add_test(core/site site_file site/site_file_test.cpp)
+vantage_add_test(core/site site_document site/site_document_test.cpp)
+
+# field/
+vantage_add_test(core/field orientation_predictor field/orientation_predictor_test.cpp)
+vantage_add_test(core/field pose_line field/pose_line_test.cpp)
+vantage_add_test(core/field field_runtime field/field_runtime_test.cpp)
+
+# capi/
+vantage_add_test(core/capi vantage_runtime capi/vantage_runtime_test.cpp)
 
 # sim/
 vantage_add_test(core/sim sensor_model sim/sensor_model_test.cpp)
@@ -58,10 +73,6 @@ vantage_add_test(core/sim head_motion sim/head_motion_test.cpp)
 vantage_add_test(core/sim simulator sim/simulator_test.cpp)
 vantage_add_test(core/sim simulator_prefix sim/simulator_prefix_test.cpp)
 vantage_add_test(core/sim head_pose_provider sim/head_pose_provider_test.cpp)
-
-# site/
-vantage_add_test(core/site site_file site/site_file_test.cpp)
-vantage_add_test(core/site site_document site/site_document_test.cpp)
 
 # calibration/
 vantage_add_test(core/calibration calibration_assistant calibration/calibration_assistant_test.cpp)

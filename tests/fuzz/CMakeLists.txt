@@ -28,7 +28,12 @@ add_library(vantage_fuzz_core STATIC
   ${core}/vision/template_matcher.cpp
   ${core}/vision/wireframe.cpp
   ${core}/runtime/drift_corrector.cpp
+  ${core}/io/live_camera.cpp
   ${core}/io/live_source.cpp
+  ${core}/io/sensor_intake.cpp
+  ${core}/io/sensor_line.cpp
+  ${core}/io/stream_clock.cpp
+  ${core}/io/udp_sensor_receiver.cpp
   ${core}/io/recording.cpp
   ${core}/sim/sensor_model.cpp
   ${core}/site/site_file.cpp

@@ -19,295 +19,23 @@
 #include <thread>
 #include <vector>
 
+#include "core/io/source_runner.h"
+#include "tests/core/io/live_stream_fixture.h"
 #include "tests/core/recording_fixture.h"
 
 namespace vantage {
 namespace {
 
 namespace fs = std::filesystem;
+using test::lineAt;
+using test::patternFrame;
 using test::TempDir;
+using test::UdpSender;
+using test::writeVideo;
 using ::testing::HasSubstr;
 
 // ---------------------------------------------------------------------------------------
-// Lines
-
-TEST(ParseSensorLine, AcceptsWellFormedLines) {
-  struct Case {
-    const char* line;
-    int64_t tNs;
-    double w, x, y, z;  // after normalisation
-  };
-  const double h = std::sqrt(0.5);
-  const std::vector<Case> cases = {
-      {"1000 1 0 0 0", 1000, 1, 0, 0, 0},
-      {"  42\t0.7071067811865476   0.7071067811865476 0 0\r", 42, h, h, 0, 0},
-      {"7 1.0005 0 0 0", 7, 1, 0, 0, 0},  // within the norm tolerance: normalised
-      {"0 -1 0 0 0", 0, -1, 0, 0, 0},
-      {"9223372036854775807 0 0 -1e0 0.0", 9223372036854775807, 0, 0, -1, 0},
-      {"1700000000123456789 0.5 0.5 0.5 0.5", 1700000000123456789, 0.5, 0.5, 0.5, 0.5},
-  };
-  for (const Case& c : cases) {
-    std::string why = "stale";
-    const std::optional<SensorSample> s = parseSensorLine(c.line, &why);
-    ASSERT_TRUE(s) << c.line << ": " << why;
-    EXPECT_EQ(why, "") << c.line;
-    EXPECT_EQ(s->tNs, c.tNs) << c.line;
-    EXPECT_NEAR(s->R_ST.w(), c.w, 1e-15) << c.line;
-    EXPECT_NEAR(s->R_ST.x(), c.x, 1e-15) << c.line;
-    EXPECT_NEAR(s->R_ST.y(), c.y, 1e-15) << c.line;
-    EXPECT_NEAR(s->R_ST.z(), c.z, 1e-15) << c.line;
-    EXPECT_NEAR(s->R_ST.norm(), 1.0, 1e-15) << c.line;
-  }
-}
-
-TEST(ParseSensorLine, RefusesMalformedLinesWithTheReason) {
-  struct Case {
-    const char* line;
-    const char* why;
-  };
-  const std::vector<Case> cases = {
-      {"", "a blank line, not a sample"},
-      {" \t\r", "a blank line, not a sample"},
-      {"# t_ns qw qx qy qz", "a comment, not a sample"},
-      {"1000 1 0 0", "expected 5 fields \"t_ns qw qx qy qz\", got 4"},
-      {"1000 1 0 0 0 0", "expected 5 fields \"t_ns qw qx qy qz\", got 6"},
-      {"1000,1,0,0,0", "expected 5 fields \"t_ns qw qx qy qz\", got 1"},
-      {"1.5 1 0 0 0", "t_ns: expected a non-negative integer of nanoseconds, got '1.5'"},
-      {"-5 1 0 0 0", "t_ns: expected a non-negative integer of nanoseconds, got '-5'"},
-      {"1e9 1 0 0 0", "t_ns: expected a non-negative integer of nanoseconds, got '1e9'"},
-      {"99999999999999999999 1 0 0 0", "t_ns: '99999999999999999999' is out of range"},
-      {"1000 abc 0 0 0", "qw: not a number ('abc')"},
-      {"1000 1 0 0 0x1", "qz: not a number ('0x1')"},
-      {"1000 1 2a 0 0", "qx: not a number ('2a')"},
-      {"1000 1 nan 0 0", "qx: not finite ('nan')"},
-      {"1000 1 0 inf 0", "qy: not finite ('inf')"},
-      {"1000 1 0 0 1e400", "qz: not finite ('1e400')"},
-      {"1000 0.9 0 0 0", "quaternion norm 0.9 is not within 0.001 of 1"},
-      {"1000 0 0 0 0", "quaternion norm 0 is not within 0.001 of 1"},
-      {"1000 1.002 0 0 0", "quaternion norm 1.002 is not within 0.001 of 1"},
-  };
-  for (const Case& c : cases) {
-    std::string why;
-    EXPECT_FALSE(parseSensorLine(c.line, &why)) << c.line;
-    EXPECT_EQ(why, c.why) << c.line;
-  }
-  EXPECT_TRUE(isSensorLineIgnored("  # note"));
-  EXPECT_TRUE(isSensorLineIgnored("\r"));
-  EXPECT_FALSE(isSensorLineIgnored("1 1 0 0 0"));
-}
-
-TEST(ParseSensorLine, ReadsWhatFormatSensorLineWrites) {
-  SensorSample s;
-  s.tNs = 1700000000987654321;
-  s.R_ST = Quat(0.9, -0.3, 0.2, 0.1).normalized();
-  const std::optional<SensorSample> back = parseSensorLine(formatSensorLine(s));
-  ASSERT_TRUE(back);
-  EXPECT_EQ(back->tNs, s.tNs);
-  EXPECT_NEAR(back->R_ST.angularDistance(s.R_ST), 0.0, 1e-15);
-}
-
-// ---------------------------------------------------------------------------------------
-// UDP
-
-// A UDP socket on loopback that sends datagrams to a port.
-class UdpSender {
- public:
-  explicit UdpSender(int port) {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    EXPECT_GE(fd_, 0);
-    sockaddr_in self{};
-    self.sin_family = AF_INET;
-    self.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&self), sizeof self), 0);
-    socklen_t len = sizeof self;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&self), &len);
-    ownPort_ = ntohs(self.sin_port);
-    to_.sin_family = AF_INET;
-    to_.sin_port = htons(static_cast<uint16_t>(port));
-    to_.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  }
-  ~UdpSender() { ::close(fd_); }
-  void send(const std::string& datagram) {
-    EXPECT_EQ(::sendto(fd_, datagram.data(), datagram.size(), 0,
-                       reinterpret_cast<const sockaddr*>(&to_), sizeof to_),
-              static_cast<ssize_t>(datagram.size()));
-  }
-  int ownPort() const { return ownPort_; }
-
- private:
-  int fd_ = -1;
-  int ownPort_ = 0;
-  sockaddr_in to_{};
-};
-
-// Polls until `lines` lines have been taken in (received or dropped), or gives up after a
-// generous while (the datagrams are on loopback, so this is normally the first poll).
-std::vector<SensorSample> pollUntil(UdpSensorReceiver& rx, int64_t lines) {
-  std::vector<SensorSample> out;
-  auto taken = [&rx] { return rx.received() + rx.malformed() + rx.outOfOrder() + rx.ahead(); };
-  for (int i = 0; i < 5000 && taken() < lines; ++i) {
-    for (const SensorSample& s : rx.poll()) out.push_back(s);
-    if (taken() < lines) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-  }
-  return out;
-}
-
-TEST(UdpSensorReceiver, CountsSamplesMalformedAndOutOfOrderLines) {
-  UdpSensorReceiver rx(0);
-  ASSERT_GT(rx.port(), 0);
-  EXPECT_TRUE(rx.poll().empty());  // never blocks
-  UdpSender tx(rx.port());
-  const std::string from = "from 127.0.0.1:" + std::to_string(tx.ownPort());
-
-  // Several lines in one datagram: 3 samples, one malformed, a comment and a blank line.
-  tx.send("100 1 0 0 0\n200 1 0 0 0\n# comment\n\n300 0.9 0 0 0\n400 0 0 1 0\n");
-  std::vector<SensorSample> got = pollUntil(rx, 4);
-  EXPECT_EQ(rx.received(), 3);
-  EXPECT_EQ(rx.malformed(), 1);
-  EXPECT_EQ(rx.lastProblem(), from + ", line 5: quaternion norm 0.9 is not within 0.001 of 1");
-  ASSERT_EQ(got.size(), 3u);
-  EXPECT_EQ(got[0].tNs, 100);
-  EXPECT_EQ(got[1].tNs, 200);
-  EXPECT_EQ(got[2].tNs, 400);
-  EXPECT_EQ(got[2].R_ST.y(), 1.0);
-
-  // Older than the newest sample already taken: dropped and counted.
-  tx.send("350 1 0 0 0");
-  got = pollUntil(rx, 5);
-  EXPECT_TRUE(got.empty());
-  EXPECT_EQ(rx.received(), 3);
-  EXPECT_EQ(rx.malformed(), 1);
-  EXPECT_EQ(rx.outOfOrder(), 1);
-  EXPECT_EQ(rx.lastProblem(), from +
-                                  ", line 1: t_ns 350 is not after the newest sample's 400 "
-                                  "(out of order, dropped)");
-  tx.send("400 1 0 0 0\r\n");  // the same time again is not after it either
-  got = pollUntil(rx, 6);
-  EXPECT_EQ(rx.outOfOrder(), 2);
-
-  // Datagrams one line each, then garbage.
-  tx.send("500 0 1 0 0\n");
-  tx.send("600 0 0 0 1");
-  tx.send("garbage");
-  got = pollUntil(rx, 9);
-  EXPECT_EQ(rx.received(), 5);
-  EXPECT_EQ(rx.malformed(), 2);
-  EXPECT_EQ(rx.outOfOrder(), 2);
-  EXPECT_EQ(rx.ahead(), 0);
-  EXPECT_EQ(rx.lastProblem(), from + ", line 1: expected 5 fields \"t_ns qw qx qy qz\", got 1");
-  ASSERT_EQ(got.size(), 2u);
-  EXPECT_EQ(got[0].tNs, 500);
-  EXPECT_EQ(got[0].R_ST.x(), 1.0);
-  EXPECT_EQ(got[1].tNs, 600);
-  EXPECT_EQ(got[1].R_ST.z(), 1.0);
-}
-
-// A line for a sample at tNs (identity orientation).
-std::string lineAt(int64_t tNs) {
-  SensorSample s;
-  s.tNs = tNs;
-  return formatSensorLine(s) + "\n";
-}
-
-TEST(UdpSensorReceiver, APoisonedStampIsDroppedAndCountedNotAdopted) {
-  UdpSensorReceiver rx(0);
-  UdpSender tx(rx.port());
-  const std::string from = "from 127.0.0.1:" + std::to_string(tx.ownPort());
-  // The largest stamp there is; taken as the newest, it would make every later sample
-  // "out of order" for good.
-  tx.send("9223372036854775807 1 0 0 0\n");
-  std::vector<SensorSample> got = pollUntil(rx, 1);
-  EXPECT_TRUE(got.empty());
-  EXPECT_EQ(rx.ahead(), 1);
-  EXPECT_EQ(rx.received(), 0);
-  EXPECT_THAT(rx.lastProblem(), HasSubstr(from + ", line 1: t_ns 9223372036854775807 is "));
-  EXPECT_THAT(rx.lastProblem(),
-              HasSubstr(" s ahead of the local clock (at most 1.0 s; is the sender's clock "
-                        "synchronised?), dropped"));
-
-  // A sender whose clock is an hour ahead, in a datagram with samples on time.
-  const int64_t now = sensorStreamClockNs();
-  tx.send(lineAt(now + 3600'000'000'000) + lineAt(now) + lineAt(now + 1'000'000));
-  for (int i = 2; i <= 5; ++i) tx.send(lineAt(now + i * 1'000'000));
-  got = pollUntil(rx, 8);
-  EXPECT_EQ(rx.ahead(), 2);
-  EXPECT_EQ(rx.outOfOrder(), 0);
-  EXPECT_EQ(rx.malformed(), 0);
-  EXPECT_EQ(rx.received(), 6);
-  ASSERT_EQ(got.size(), 6u);
-  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].tNs, now + int64_t(i) * 1'000'000);
-  EXPECT_THAT(rx.lastProblem(), HasSubstr("line 1: t_ns " + std::to_string(now + 3600'000'000'000) +
-                                          " is 3600.0 s ahead of the local clock"));
-}
-
-TEST(UdpSensorReceiver, AStampWithinTheBoundDelaysLaterSamplesOnlyUntilItsTime) {
-  UdpSensorReceiver rx(0);
-  UdpSender tx(rx.port());
-  const int64_t now = sensorStreamClockNs();
-  constexpr int64_t kAheadNs = 150'000'000;  // a sender 0.15 s ahead: within the bound
-  tx.send(lineAt(now + kAheadNs));
-  tx.send(lineAt(now + 1000));  // before it: out of order
-  std::vector<SensorSample> got = pollUntil(rx, 2);
-  ASSERT_EQ(got.size(), 1u);
-  EXPECT_EQ(got[0].tNs, now + kAheadNs);
-  EXPECT_EQ(rx.outOfOrder(), 1);
-  std::this_thread::sleep_for(std::chrono::nanoseconds(kAheadNs + 50'000'000));
-  const int64_t later = sensorStreamClockNs();
-  tx.send(lineAt(later));
-  got = pollUntil(rx, 3);
-  ASSERT_EQ(got.size(), 1u);
-  EXPECT_EQ(got[0].tNs, later);
-  EXPECT_EQ(rx.received(), 2);
-  EXPECT_EQ(rx.ahead(), 0);
-}
-
-TEST(UdpSensorReceiver, BindProblemsNameTheAddress) {
-  try {
-    UdpSensorReceiver rx(0, "localhost");
-    FAIL() << "bound";
-  } catch (const LiveSourceError& e) {
-    EXPECT_STREQ(e.what(), "sensor stream: bind address 'localhost' is not an IPv4 address");
-  }
-  try {
-    UdpSensorReceiver rx(70000);
-    FAIL() << "bound";
-  } catch (const LiveSourceError& e) {
-    EXPECT_STREQ(e.what(), "sensor stream: UDP port 70000 is outside 0..65535");
-  }
-  try {
-    UdpSensorReceiver rx(0, "192.0.2.1");  // TEST-NET-1: never a local address
-    FAIL() << "bound";
-  } catch (const LiveSourceError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("sensor stream: cannot bind UDP 192.0.2.1:0: "));
-  }
-}
-
-// ---------------------------------------------------------------------------------------
 // Camera + sensor
-
-// The grey level of frame i at (x, y): a pattern that changes from frame to frame.
-cv::Mat patternFrame(int width, int height, int i) {
-  cv::Mat grey(height, width, CV_8UC1);
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      grey.at<uint8_t>(y, x) = static_cast<uint8_t>(40 + ((x / 16 + y / 16 + i) % 2) * 150);
-    }
-  }
-  return grey;
-}
-
-void writeVideo(const std::string& path, int width, int height, int frames) {
-  cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
-                         cv::Size(width, height), true);
-  ASSERT_TRUE(writer.isOpened()) << path;
-  for (int i = 0; i < frames; ++i) {
-    cv::Mat bgr;
-    cv::cvtColor(patternFrame(width, height, i), bgr, cv::COLOR_GRAY2BGR);
-    writer.write(bgr);
-  }
-}
 
 TEST(LiveSource, AVideoFileWithASensorStreamGivesGreyFramesAndSamples) {
   TempDir tmp;
@@ -414,8 +142,9 @@ TEST(LiveSource, AMissingCameraIsNamed) {
   }
 }
 
-// Plays a video through a live source while a sensor sends a poisoned stamp first and
-// then samples on time: the frames get the samples, the status counts the drop.
+// Plays a video through a live source, inside a SourceRunner as the tool runs it, while a
+// sensor sends a poisoned stamp first and then samples on time: the frames get the samples,
+// and the status the runner publishes (what the Source panel shows) counts the drop.
 TEST(LiveSource, APoisonedSensorStampIsCountedAndTheStreamGoesOn) {
   TempDir tmp;
   const std::string video = (tmp / "camera.avi").string();
@@ -423,12 +152,18 @@ TEST(LiveSource, APoisonedSensorStampIsCountedAndTheStreamGoesOn) {
   LiveSourceOptions options;
   options.camera = video;
   options.udpPort = 0;
-  EXPECT_FALSE(activeLiveSourceStatus());
-  std::unique_ptr<Source> source = openLiveSource(options);
-  const std::optional<LiveSourceStatus> active = activeLiveSourceStatus();
-  ASSERT_TRUE(active);  // what the Source panel shows
-  const int port = active->udpPort;
-  EXPECT_EQ(port, liveSourceStatus(*source)->udpPort);
+  SourceRunnerOptions runnerOptions;
+  runnerOptions.paced = false;  // the live source paces itself
+  SourceRunner runner([&] { return openLiveSource(options); }, runnerOptions);
+  RunnerFrame frame;
+  // The port is known once the source is built, before its first step is taken.
+  for (int i = 0; i < 5000 && !runner.ready() && runner.error().empty(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(runner.ready()) << runner.error();
+  const std::optional<LiveSourceStatus> first = runner.liveStatus();
+  ASSERT_TRUE(first);
+  const int port = first->udpPort;
+  ASSERT_GT(port, 0);
 
   std::atomic<bool> stop{false};
   std::thread sender([&] {
@@ -440,19 +175,20 @@ TEST(LiveSource, APoisonedSensorStampIsCountedAndTheStreamGoesOn) {
     }
   });
   int64_t samples = 0;
-  SourceStep step;
-  while (source->next(step)) samples += static_cast<int64_t>(step.sensor.size());
+  while (runner.waitNewest(frame, frame.serial))
+    samples += static_cast<int64_t>(frame.sensor.size());
   stop = true;
   sender.join();
+  EXPECT_TRUE(runner.finished());
   EXPECT_GT(samples, 20);
-  const LiveSourceStatus end = *activeLiveSourceStatus();
-  EXPECT_EQ(end.sensorAhead, 1);
-  EXPECT_EQ(end.sensorOutOfOrder, 0);
-  EXPECT_EQ(end.sensorMalformed, 0);
-  EXPECT_GE(end.sensorReceived, samples);
-  EXPECT_THAT(end.lastSensorProblem, HasSubstr("ahead of the local clock"));
-  source.reset();
-  EXPECT_FALSE(activeLiveSourceStatus());
+  const std::optional<LiveSourceStatus> end = runner.liveStatus();
+  ASSERT_TRUE(end);
+  EXPECT_EQ(end->frames, 12);
+  EXPECT_EQ(end->sensorAhead, 1);
+  EXPECT_EQ(end->sensorOutOfOrder, 0);
+  EXPECT_EQ(end->sensorMalformed, 0);
+  EXPECT_GE(end->sensorReceived, samples);
+  EXPECT_THAT(end->lastSensorProblem, HasSubstr("ahead of the local clock"));
 }
 
 // A loopback TCP port that counts the connections made to it (what tcpclientsink would do).

@@ -105,5 +105,14 @@ TEST(SourceRunner, KeepsTheSourcesErrors) {
   EXPECT_FALSE(unbuildable.ready());
 }
 
+TEST(SourceRunner, OnlyALiveSourceHasALiveStatus) {
+  SourceRunner runner([] { return std::make_unique<CountingSource>(3); });
+  RunnerFrame f;
+  while (runner.waitNewest(f, f.serial)) {
+  }
+  EXPECT_TRUE(runner.finished());
+  EXPECT_FALSE(runner.liveStatus());
+}
+
 }  // namespace
 }  // namespace vantage
