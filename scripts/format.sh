@@ -2,5 +2,5 @@
 # Formats every C++ file of the project with the repository's .clang-format.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-find app core ui bench tests \( -name '*.h' -o -name '*.cpp' \) -print0 2>/dev/null |
+find app core ui bench tests examples \( -name '*.h' -o -name '*.cpp' -o -name '*.c' \) -print0 2>/dev/null |
   xargs -0 clang-format -i --style=file

@@ -22,7 +22,7 @@ done
 
 packages=(cmake ninja-build g++ pkg-config clang-format libglfw3-dev libopencv-dev
   libeigen3-dev libimgui-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev libgtest-dev
-  libgmock-dev libbenchmark-dev xvfb xauth libgl1-mesa-dri xdotool python3-jsonschema)
+  libgmock-dev libbenchmark-dev xvfb xauth libgl1-mesa-dri xdotool python3 python3-jsonschema)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -98,6 +98,17 @@ vantage_result vantage_runtime_open(const char* site_path, vantage_runtime** out
   });
 }
 
+vantage_result vantage_runtime_frame_size(vantage_runtime* runtime, int32_t* width,
+                                          int32_t* height) {
+  const char* fn = "vantage_runtime_frame_size";
+  if (!runtime) return nullArgument(fn, "runtime");
+  if (!width || !height) return nullArgument(fn, !width ? "width" : "height");
+  const vantage::CameraIntrinsics& k = runtime->runtime->site().camera;
+  *width = k.width;
+  *height = k.height;
+  return ok();
+}
+
 vantage_result vantage_runtime_add_sensor_sample(vantage_runtime* runtime, int64_t t_ns, double qw,
                                                  double qx, double qy, double qz) {
   const char* fn = "vantage_runtime_add_sensor_sample";

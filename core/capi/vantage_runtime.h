@@ -81,6 +81,10 @@ const char* vantage_last_error(void);
  * is NULL and the message names the file and what is wrong with it. */
 vantage_result vantage_runtime_open(const char* site_path, vantage_runtime** out);
 
+/* The frame size the site's camera gives, which vantage_runtime_add_frame expects. */
+vantage_result vantage_runtime_frame_size(vantage_runtime* runtime, int32_t* width,
+                                          int32_t* height);
+
 /* One sensor sample: R_ST (the sensor body in its reference frame, paper eq. 4) at t_ns,
  * in increasing time. Normalised when within 1e-3 of unit norm, else refused. */
 vantage_result vantage_runtime_add_sensor_sample(vantage_runtime* runtime, int64_t t_ns, double qw,

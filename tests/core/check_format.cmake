@@ -1,7 +1,7 @@
 # Fails when a C++ file of the project differs from what clang-format makes of it.
 set(files "")
-foreach(dir app core ui bench tests)
-  file(GLOB_RECURSE found "${ROOT}/${dir}/*.h" "${ROOT}/${dir}/*.cpp")
+foreach(dir app core ui bench tests examples)
+  file(GLOB_RECURSE found "${ROOT}/${dir}/*.h" "${ROOT}/${dir}/*.cpp" "${ROOT}/${dir}/*.c")
   list(APPEND files ${found})
 endforeach()
 execute_process(COMMAND ${CLANG_FORMAT} --style=file --dry-run --Werror ${files}

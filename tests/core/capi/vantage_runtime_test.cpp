@@ -183,6 +183,8 @@ TEST(CApi, ANullHandleOrPointerIsACodeNotACrash) {
   EXPECT_EQ(vantage_runtime_orientation(nullptr, 0, q), VANTAGE_ERROR_NULL_ARGUMENT);
   EXPECT_EQ(vantage_runtime_status(nullptr, 0, &s), VANTAGE_ERROR_NULL_ARGUMENT);
   EXPECT_EQ(vantage_runtime_flush(nullptr), VANTAGE_ERROR_NULL_ARGUMENT);
+  int32_t w = 0, h = 0;
+  EXPECT_EQ(vantage_runtime_frame_size(nullptr, &w, &h), VANTAGE_ERROR_NULL_ARGUMENT);
   vantage_runtime_close(nullptr);
 
   TempDir tmp;
@@ -193,6 +195,10 @@ TEST(CApi, ANullHandleOrPointerIsACodeNotACrash) {
   EXPECT_STREQ(vantage_last_error(), "vantage_runtime_add_frame: pixels is NULL");
   EXPECT_EQ(vantage_runtime_orientation(rt, 0, nullptr), VANTAGE_ERROR_NULL_ARGUMENT);
   EXPECT_EQ(vantage_runtime_status(rt, 0, nullptr), VANTAGE_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(vantage_runtime_frame_size(rt, &w, nullptr), VANTAGE_ERROR_NULL_ARGUMENT);
+  ASSERT_EQ(vantage_runtime_frame_size(rt, &w, &h), VANTAGE_OK);
+  EXPECT_EQ(w, 640);
+  EXPECT_EQ(h, 480);
   vantage_runtime_close(rt);
 }
 
