@@ -227,6 +227,8 @@ void FieldSession::run(const std::atomic<bool>& stop,
           firstSample_ = false;
           camera_->startClock(s.tNs);
           report("sensor: first sample from " + sensorName());
+          rateWindowStartNs_ = sensorStreamClockNs();  // the rates from here on
+          rateFrames_ = runtime_->status(rateWindowStartNs_).frames;
         }
         if (recorder_) recorder_->addSensor(s);
         const int64_t now = sensorStreamClockNs();

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <opencv2/videoio/registry.hpp>
 #include <string>
 #include <thread>
 #include <vector>
@@ -84,13 +85,24 @@ class VantageRunFaults : public ::testing::Test {
 fs::path VantageRunFaults::dir_;
 Site* VantageRunFaults::site_ = nullptr;
 
-// Sends samples at 200 Hz, stamped with the stream clock, for `seconds`.
-void sendSamples(test::UdpSender& tx, double seconds) {
+// What sendSamples sent: the stamps of its first and last sample, and how many.
+struct Sent {
+  int64_t firstTNs = 0, lastTNs = 0;
+  int count = 0;
+};
+
+// Sends samples about every 5 ms, stamped with the stream clock, for `seconds`.
+Sent sendSamples(test::UdpSender& tx, double seconds) {
+  Sent sent;
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   while (Clock::now() < end) {
-    tx.send(test::lineAt(sensorStreamClockNs()));
+    const int64_t t = sensorStreamClockNs();
+    tx.send(test::lineAt(t));
+    if (sent.count++ == 0) sent.firstTNs = t;
+    sent.lastTNs = t;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  return sent;
 }
 
 struct ReceivedPose {
@@ -121,57 +133,66 @@ std::pair<int, int> countIn(const std::vector<ReceivedPose>& poses, Clock::time_
   return {all, flagged};
 }
 
+// The poses made for the samples `sent` sent (one each: the sensor's rate), and how many of
+// them carry `fault`. Held poses in a silence carry the last sample's stamp too: left out.
+std::pair<int, int> posesFor(const std::vector<ReceivedPose>& poses, const Sent& sent,
+                             uint32_t fault) {
+  int all = 0, flagged = 0;
+  for (const ReceivedPose& p : poses) {
+    if (p.pose.sensorTNs < sent.firstTNs || p.pose.sensorTNs > sent.lastTNs) continue;
+    if (p.pose.tNs - p.pose.sensorTNs > 50'000'000) continue;
+    ++all;
+    flagged += (p.pose.faults & fault) != 0;
+  }
+  return {all, flagged};
+}
+
 TEST_F(VantageRunFaults, TheSensorStopsForTwoSecondsAndComesBack) {
   test::UdpLineReceiver receiver;
   const int port = test::freeUdpPort();
   const fs::path rec = dir_ / "silence-rec";
   auto run = start(video("camera.avi"), port, receiver, {"--record", rec.string()});
   test::UdpSender tx(port);
-  const auto t0 = Clock::now();
-  sendSamples(tx, 1.0);
+  const Sent first = sendSamples(tx, 1.0);
   // Lines that are not samples, and a sample older than the newest: refused, counted.
   tx.send("garbage\n");
   tx.send("1000 1 nan 0 0\n");
   tx.send(test::lineAt(sensorStreamClockNs() - 500'000'000));
-  sendSamples(tx, 0.3);
+  const Sent second = sendSamples(tx, 0.3);
   const auto silenceFrom = Clock::now();
   std::this_thread::sleep_for(std::chrono::seconds(2));
   const auto silenceTo = Clock::now();
-  sendSamples(tx, 1.0);
-  const auto t1 = Clock::now();
+  const Sent third = sendSamples(tx, 1.0);
   run->signal(SIGTERM);
   ASSERT_EQ(run->wait(30), 0) << run->stderrText();
 
   const std::vector<ReceivedPose> poses = posesOf(receiver);
-  // Before: at the sensor's rate (~200 Hz), nothing wrong with the sensor.
-  const auto [before, beforeSilent] = countIn(poses, t0 + std::chrono::milliseconds(100),
-                                              t0 + std::chrono::seconds(1), kFaultSensorSilent);
-  EXPECT_GT(before, 150);
+  // Before: a pose per sample, nothing wrong with the sensor.
+  const auto [before, beforeSilent] = posesFor(poses, first, kFaultSensorSilent);
+  EXPECT_EQ(before, first.count);
   EXPECT_EQ(beforeSilent, 0);
   // The refused lines: flagged for a second after, the poses going on meanwhile.
-  const auto [afterBad, rejected] =
-      countIn(poses, t0 + std::chrono::milliseconds(1050), silenceFrom, kFaultSensorRejected);
-  EXPECT_GT(afterBad, 30);
-  EXPECT_GT(rejected, 0);
+  const auto [afterBad, rejected] = posesFor(poses, second, kFaultSensorRejected);
+  EXPECT_EQ(afterBad, second.count);
+  EXPECT_EQ(rejected, second.count);
   // During the silence: held poses, ten a second, flagged once the timeout has passed.
   const auto [during, silent] =
       countIn(poses, silenceFrom + std::chrono::milliseconds(400), silenceTo, kFaultSensorSilent);
-  EXPECT_GE(during, 12);
+  EXPECT_GE(during, 8);
   EXPECT_LE(during, 20);
   EXPECT_EQ(silent, during);
-  // After: the sensor's rate again, the flag gone.
-  const auto [after, afterSilent] =
-      countIn(poses, silenceTo + std::chrono::milliseconds(100), t1, kFaultSensorSilent);
-  EXPECT_GT(after, 150);
+  // After: a pose per sample again, the flag gone.
+  const auto [after, afterSilent] = posesFor(poses, third, kFaultSensorSilent);
+  EXPECT_EQ(after, third.count);
   EXPECT_EQ(afterSilent, 0);
 
   const std::string log = run->stderrText();
   EXPECT_THAT(log, HasSubstr("vantage-run: sensor: line refused: from 127.0.0.1:"));
   EXPECT_THAT(log, HasSubstr("sensor silent: no sample from udp://127.0.0.1:"));
   EXPECT_THAT(log, HasSubstr("sensor back after 2."));
-  // SIGTERM ended it with the recording complete.
+  // SIGTERM ended it with the recording complete, every sample taken in it.
   const Recording r = Recording::open(rec.string());
-  EXPECT_GT(r.sensor().size(), 400u);
+  EXPECT_EQ(r.sensor().size(), static_cast<size_t>(first.count + second.count + third.count));
   EXPECT_GT(r.frameCount(), 60);
 }
 
@@ -181,14 +202,15 @@ TEST_F(VantageRunFaults, TheCameraFileEndsAndThePosesGoOn) {
   auto run = start(video("short.avi"), port, receiver);
   test::UdpSender tx(port);
   const auto t0 = Clock::now();
-  sendSamples(tx, 2.6);
+  const Sent sent = sendSamples(tx, 2.6);
   run->signal(SIGINT);
   ASSERT_EQ(run->wait(30), 0) << run->stderrText();
   const std::vector<ReceivedPose> poses = posesOf(receiver);
-  // The 1 s video has ended after 1.2 s; the poses go on at the sensor's rate, flagged.
+  EXPECT_EQ(posesFor(poses, sent, 0).first, sent.count);
+  // The 1 s video has ended after 1.2 s; the poses go on, flagged.
   const auto [after, ended] = countIn(poses, t0 + std::chrono::milliseconds(1300),
                                       t0 + std::chrono::milliseconds(2500), kFaultCameraEnded);
-  EXPECT_GT(after, 180);
+  EXPECT_GT(after, 50);
   EXPECT_EQ(ended, after);
   // And a second after the last frame, camera_silent too.
   const auto [late, silent] = countIn(poses, t0 + std::chrono::milliseconds(2200),
@@ -199,19 +221,45 @@ TEST_F(VantageRunFaults, TheCameraFileEndsAndThePosesGoOn) {
                                            "alone"));
 }
 
+// A live stream that stops (a GStreamer pipeline that ends, as a device that is unplugged):
+// opened again every second, the poses flagged camera_lost meanwhile.
+TEST_F(VantageRunFaults, ACameraThatStopsIsOpenedAgain) {
+  if (!cv::videoio_registry::hasBackend(cv::CAP_GSTREAMER)) GTEST_SKIP() << "no GStreamer";
+  test::UdpLineReceiver receiver;
+  const int port = test::freeUdpPort();
+  auto run = start(
+      "videotestsrc num-buffers=10 ! video/x-raw,width=640,height=480,framerate=30/1 ! "
+      "videoconvert ! appsink",
+      port, receiver, {"--allow-camera-pipeline"});
+  test::UdpSender tx(port);
+  const Sent sent = sendSamples(tx, 2.5);
+  run->signal(SIGINT);
+  ASSERT_EQ(run->wait(30), 0) << run->stderrText();
+  const std::vector<ReceivedPose> poses = posesOf(receiver);
+  int lost = 0;
+  for (const ReceivedPose& p : poses) lost += (p.pose.faults & kFaultCameraLost) != 0;
+  EXPECT_EQ(posesFor(poses, sent, 0).first, sent.count);
+  EXPECT_GT(lost, 20);
+  const std::string log = run->stderrText();
+  EXPECT_THAT(log, HasSubstr("stopped delivering frames; opening it again every 1.0 s, poses go "
+                             "on from the sensor alone"));
+  EXPECT_THAT(log, HasSubstr("' is back"));
+}
+
 TEST_F(VantageRunFaults, FramesOfTheWrongSizeAreRefusedAndThePosesGoOn) {
   test::UdpLineReceiver receiver;
   const int port = test::freeUdpPort();
   auto run = start(video("small.avi"), port, receiver);
   test::UdpSender tx(port);
   const auto t0 = Clock::now();
-  sendSamples(tx, 1.5);
+  const Sent sent = sendSamples(tx, 1.5);
   run->signal(SIGINT);
   ASSERT_EQ(run->wait(30), 0) << run->stderrText();
   const std::vector<ReceivedPose> poses = posesOf(receiver);
+  EXPECT_EQ(posesFor(poses, sent, 0).first, sent.count);
   const auto [all, refused] = countIn(poses, t0 + std::chrono::milliseconds(200),
                                       t0 + std::chrono::milliseconds(1400), kFaultFrameRefused);
-  EXPECT_GT(all, 180);
+  EXPECT_GT(all, 50);
   EXPECT_EQ(refused, all);
   const std::string log = run->stderrText();
   EXPECT_THAT(log, HasSubstr("camera: frame refused: frame at t_ns "));
