@@ -15,6 +15,7 @@
 
 #include "core/field/field_session.h"
 #include "core/field/pose_line.h"
+#include "core/util/message_text.h"
 
 using namespace vantage;
 
@@ -39,7 +40,8 @@ class StatusLine {
   void message(const std::string& text) {
     if (drawn_) std::fputs("\r\033[K", stderr);
     drawn_ = false;
-    std::fprintf(stderr, "vantage-run: %s\n", text.c_str());
+    // Messages carry text from the network and from files: never raw to a terminal.
+    std::fprintf(stderr, "vantage-run: %s\n", terminalSafe(text).c_str());
   }
 
   void update(const FieldSessionStatus& s) {
@@ -169,14 +171,12 @@ int run(int argc, char** argv) {
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
 
+  std::string outputs;
+  for (const std::string& p : o.poseOutputs) outputs += (outputs.empty() ? "" : ", ") + p;
   line.message("running site " + o.sitePath + " (" +
                std::to_string(session.runtime().status(0).landmarksEnabled) + " landmarks) on " +
                o.camera.camera + " and " + session.sensorName() +
-               (o.poseOutputs.empty() ? "" : ", poses to " + [&] {
-                 std::string all;
-                 for (const std::string& p : o.poseOutputs) all += (all.empty() ? "" : ", ") + p;
-                 return all;
-               }()));
+               (outputs.empty() ? "" : ", poses to " + outputs));
   session.run(gStop, [&](const FieldSessionStatus& s) { line.update(s); });
   line.end();
   const FieldSessionStatus end = session.status();
@@ -227,10 +227,10 @@ int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "vantage-run: error: %s\n", e.what());
+    std::fprintf(stderr, "vantage-run: error: %s\n", terminalSafe(e.what()).c_str());
     return 2;
   } catch (const std::exception& e) {  // SiteFileError, FieldRuntimeError, LiveSourceError...
-    std::fprintf(stderr, "vantage-run: error: %s\n", e.what());
+    std::fprintf(stderr, "vantage-run: error: %s\n", terminalSafe(e.what()).c_str());
     return 1;
   }
 }
