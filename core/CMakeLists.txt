@@ -23,6 +23,9 @@ add_library(vantage_runtime SHARED
   util/confined_path.h
   util/file_lock.cpp
   util/file_lock.h
+  util/file_stamp.h
+  util/image_header.cpp
+  util/image_header.h
   util/json_pointer.h
   util/json_text.h
   util/message_text.h
@@ -61,6 +64,8 @@ add_library(vantage_runtime SHARED
   runtime/drift_compensator.h
   runtime/drift_corrector.cpp
   runtime/drift_corrector.h
+  runtime/observation_reason.cpp
+  runtime/observation_reason.h
   runtime/registration_error.cpp
   runtime/registration_error.h
   io/background_recording_writer.cpp
@@ -95,6 +100,8 @@ add_library(vantage_runtime SHARED
   site/site_file.h
   site/site_readiness.cpp
   site/site_readiness.h
+  site/site_warnings.cpp
+  site/site_warnings.h
   field/camera_feed.cpp
   field/camera_feed.h
   field/field_faults.cpp

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <vector>
 
+#include "core/runtime/observation_reason.h"
+#include "core/util/message_text.h"
 #include "ui/actions.h"
 #include "ui/panels.h"
 
@@ -22,7 +24,7 @@ double sortKey(const Row& r, int column) {
     case 0:
       return r.id;
     case 1:
-      return o.visible ? (o.used ? 2 : o.reliable ? 1 : 0) : -1;
+      return static_cast<double>(o.state);
     case 2:
       return o.match.similarity;
     default:
@@ -111,13 +113,25 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
     ImGui::End();
     return;
   }
-  ImGui::Text("last frame: %d visible, %d reliable, %d used%s, %.0f us", r->visible, r->reliable,
-              r->used, r->updated ? ", updated" : "", r->costUs);
+  ImGui::Text("last frame: %d visible, %d reliable, %d used%s%s, %.0f us", r->visible, r->reliable,
+              r->used, r->updated ? ", updated" : "", r->reacquiring ? ", re-acquiring" : "",
+              r->costUs);
+  if (const std::string advice = searchWindowAdvice(*r, v.options()); !advice.empty())
+    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s", advice.c_str());
   std::vector<Row> rows;
   for (const LandmarkObservation& o : r->landmarks) {
     const Landmark* lm = session.landmarks().find(o.id);
     rows.push_back({o.id, lm ? lm->label : "?", &o});
   }
+  // Why each landmark in view was not used, in words (the table's state column in short).
+  ImGui::PushTextWrapPos(0.0f);
+  for (const Row& row : rows) {
+    const LandmarkObservation& o = *row.obs;
+    if (o.state == ObservationState::kUsed || o.state == ObservationState::kOutOfView) continue;
+    ImGui::TextColored(ImVec4(0.85f, 0.85f, 0.6f, 1.0f), "%s: %s", terminalSafe(row.label).c_str(),
+                       observationReason(o, v.options()).c_str());
+  }
+  ImGui::PopTextWrapPos();
   const ImGuiTableFlags flags = ImGuiTableFlags_Sortable | ImGuiTableFlags_RowBg |
                                 ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_ScrollY;
   if (ImGui::BeginTable("matches", 5, flags, ImVec2(0, 0))) {
@@ -142,12 +156,11 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
       const LandmarkObservation& o = *row.obs;
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
-      ImGui::Text("%s", row.label.c_str());
+      ImGui::Text("%s", terminalSafe(row.label).c_str());
       ImGui::TableNextColumn();
-      ImGui::TextUnformatted(!o.visible   ? "out of view"
-                             : o.used     ? "used"
-                             : o.reliable ? "outlier"
-                                          : "unreliable");
+      ImGui::TextUnformatted(observationStateName(o.state));
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("%s", observationReason(o, v.options()).c_str());
       ImGui::TableNextColumn();
       if (o.visible) ImGui::Text("%.3f", o.match.similarity);
       ImGui::TableNextColumn();

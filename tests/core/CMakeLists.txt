@@ -12,6 +12,7 @@ vantage_add_test(core/util svg_plot util/svg_plot_test.cpp)
 vantage_add_test(core/util bounded_file util/bounded_file_test.cpp)
 vantage_add_test(core/util bounded_json util/bounded_json_test.cpp)
 vantage_add_test(core/util confined_path util/confined_path_test.cpp)
+vantage_add_test(core/util image_header util/image_header_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
 # its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
 set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
@@ -37,6 +38,7 @@ vantage_add_test(core/vision portland_rooftop_model vision/portland_rooftop_mode
 
 # runtime/
 vantage_add_test(core/runtime drift_corrector runtime/drift_corrector_test.cpp)
+vantage_add_test(core/runtime observation_reason runtime/observation_reason_test.cpp)
 vantage_add_test(core/runtime drift_compensator runtime/drift_compensator_test.cpp)
 vantage_add_test(core/runtime registration_error runtime/registration_error_test.cpp)
 
@@ -58,6 +60,7 @@ vantage_add_test(core/io background_recording_writer io/background_recording_wri
 # site/
 vantage_add_test(core/site site_file site/site_file_test.cpp)
 vantage_add_test(core/site site_document site/site_document_test.cpp)
+vantage_add_test(core/site site_warnings site/site_warnings_test.cpp)
 
 # field/
 vantage_add_test(core/field orientation_predictor field/orientation_predictor_test.cpp)
