@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <opencv2/videoio/registry.hpp>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -134,13 +135,15 @@ std::pair<int, int> countIn(const std::vector<ReceivedPose>& poses, Clock::time_
 }
 
 // The poses made for the samples `sent` sent (one each: the sensor's rate), and how many of
-// them carry `fault`. Held poses in a silence carry the last sample's stamp too: left out.
+// them carry `fault`. Held poses in a silence carry the last sample's stamp again: only the
+// first pose of each sample counts.
 std::pair<int, int> posesFor(const std::vector<ReceivedPose>& poses, const Sent& sent,
                              uint32_t fault) {
   int all = 0, flagged = 0;
+  std::set<int64_t> seen;
   for (const ReceivedPose& p : poses) {
     if (p.pose.sensorTNs < sent.firstTNs || p.pose.sensorTNs > sent.lastTNs) continue;
-    if (p.pose.tNs - p.pose.sensorTNs > 50'000'000) continue;
+    if (!seen.insert(p.pose.sensorTNs).second) continue;
     ++all;
     flagged += (p.pose.faults & fault) != 0;
   }
