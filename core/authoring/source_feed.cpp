@@ -162,6 +162,7 @@ double SourceFeed::speed() const { return runner_->speed(); }
 int64_t SourceFeed::frameCount() const { return runner_->frameCount(); }
 bool SourceFeed::ready() const { return runner_->ready(); }
 std::string SourceFeed::error() const { return runner_->error(); }
+std::optional<LiveSourceStatus> SourceFeed::liveStatus() const { return runner_->liveStatus(); }
 
 std::vector<std::string> SourceFeed::takeWarnings() {
   std::lock_guard<std::mutex> lock(warnings_->mutex);
