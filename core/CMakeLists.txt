@@ -44,6 +44,7 @@ add_library(vantage_runtime SHARED
   math/error_stats.h
   math/rotation.cpp
   math/rotation.h
+  math/sample_rate.h
   math/timed_interpolation.h
   sensor/camera.cpp
   sensor/camera.h
@@ -198,6 +199,8 @@ add_library(vantage_core STATIC
   authoring/site_wireframes.h
   authoring/source_feed.cpp
   authoring/source_feed.h
+  authoring/state_file.cpp
+  authoring/state_file.h
   authoring/unsaved_work_guard.cpp
   authoring/unsaved_work_guard.h
   authoring/verification_run.cpp

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <system_error>
 
-#include "core/util/atomic_file.h"
+#include "core/authoring/state_file.h"
 
 namespace vantage {
 
@@ -54,15 +54,7 @@ void RecentFiles::save() {
   if (storePath_.empty()) return;
   std::string text;
   for (const std::string& p : paths_) text += p + "\n";
-  try {
-    fs::create_directories(fs::path(storePath_).parent_path());
-    AtomicWriteOptions options;
-    options.keepBackup = false;
-    writeFileAtomic(storePath_, text, options);
-    problem_.clear();
-  } catch (const std::exception& e) {
-    problem_ = e.what();
-  }
+  problem_ = saveStateFile(storePath_, text);
 }
 
 }  // namespace vantage

@@ -5,7 +5,7 @@
 #include <system_error>
 
 #include "core/authoring/recent_files.h"
-#include "core/util/atomic_file.h"
+#include "core/authoring/state_file.h"
 
 namespace vantage {
 
@@ -58,15 +58,7 @@ void RememberedFolders::save() {
   if (storePath_.empty()) return;
   std::string text;
   for (const auto& [use, folder] : folders_) text += use + "\t" + folder + "\n";
-  try {
-    fs::create_directories(fs::path(storePath_).parent_path());
-    AtomicWriteOptions options;
-    options.keepBackup = false;
-    writeFileAtomic(storePath_, text, options);
-    problem_.clear();
-  } catch (const std::exception& e) {
-    problem_ = e.what();
-  }
+  problem_ = saveStateFile(storePath_, text);
 }
 
 }  // namespace vantage

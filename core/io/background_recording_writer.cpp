@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "core/math/sample_rate.h"
+
 namespace vantage {
 
 namespace fs = std::filesystem;
@@ -62,13 +64,9 @@ void BackgroundRecordingWriter::addSensor(const SensorSample& sample) {
 
 RecordingMeta BackgroundRecordingWriter::metaLocked() const {
   RecordingMeta meta = meta_;
-  if (meta.sensorRateHz == 0 && firstSampleTNs_.size() >= 2) {
-    std::vector<int64_t> gaps;
-    for (size_t i = 1; i < firstSampleTNs_.size(); ++i)
-      gaps.push_back(firstSampleTNs_[i] - firstSampleTNs_[i - 1]);
-    std::nth_element(gaps.begin(), gaps.begin() + static_cast<long>(gaps.size() / 2), gaps.end());
-    const int64_t median = gaps[gaps.size() / 2];
-    if (median > 0) meta.sensorRateHz = 1e9 / static_cast<double>(median);
+  if (meta.sensorRateHz == 0) {
+    const double rateHz = medianRateHz(firstSampleTNs_);
+    if (rateHz > 0) meta.sensorRateHz = rateHz;
   }
   return meta;
 }

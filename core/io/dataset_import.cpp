@@ -10,6 +10,7 @@
 #include <optional>
 #include <string_view>
 
+#include "core/math/sample_rate.h"
 #include "core/math/timed_interpolation.h"
 #include "core/util/bounded_file.h"
 #include "core/util/image_header.h"
@@ -149,15 +150,6 @@ Quat checkedUnit(const Quat& q, double tolerance, const std::string& where) {
     fail(where, "quaternion norm " + numberText(n) + " is not 1 (tolerance " +
                     numberText(tolerance) + ")");
   return q.normalized();
-}
-
-double medianRateHz(const std::vector<int64_t>& times) {
-  if (times.size() < 2) return 0.0;
-  std::vector<int64_t> d;
-  for (size_t i = 1; i < times.size(); ++i) d.push_back(times[i] - times[i - 1]);
-  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-  const int64_t median = d[d.size() / 2];
-  return median > 0 ? 1e9 / static_cast<double>(median) : 0.0;
 }
 
 json matrixJson(const Mat3& R) {
