@@ -10,8 +10,29 @@ function(vantage_add_test layer name)
   target_compile_definitions(${target} PRIVATE
     VANTAGE_DATA_DIR="${VANTAGE_DATA_DIR}"
     VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Test code itself does little work (the library does, optimised); -Og compiles it in
+  # about 2/3 of the time of -O2. The sanitizer build keeps its -O1 (vantage_warnings).
+  if(NOT VANTAGE_SANITIZE)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-Og>)
+  endif()
   add_test(NAME ${layer}/${name} COMMAND ${target})
   set_tests_properties(${layer}/${name} PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1")
+endfunction()
+
+# The slowest tests (a minute or more under the sanitizers) get VANTAGE_SLOW_TEST_COST, so
+# that they start first and none is left running alone at the end of `ctest -j 2`. A fresh
+# clone has no timings of its own yet (CTestCostData.txt); once it has, CTest orders by them.
+set(VANTAGE_SLOW_TEST_COST 1000)
+
+# vantage_split_test(<layer>/<name> <part> <gtest filter>): runs part of a registered test
+# binary as its own CTest test, and the first one without that part, so that two of its slow
+# cases can run side by side.
+function(vantage_split_test test part filter)
+  get_test_property(${test} ENVIRONMENT environment)
+  string(REPLACE "/" "_" target "test_${test}")
+  add_test(NAME ${test}_${part} COMMAND ${target} --gtest_filter=${filter})
+  set_property(TEST ${test} APPEND PROPERTY ENVIRONMENT "GTEST_FILTER=-${filter}")
+  set_tests_properties(${test}_${part} PROPERTIES ENVIRONMENT "${environment}")
 endfunction()
 
 add_subdirectory(core)

@@ -7,6 +7,7 @@ vantage_add_test(app vantage_site vantage_site_test.cpp)
 target_compile_definitions(test_app_vantage_site PRIVATE
   VANTAGE_SITE_EXE="$<TARGET_FILE:vantage-site>" VANTAGE_SIM_EXE="$<TARGET_FILE:vantage-sim>")
 add_dependencies(test_app_vantage_site vantage-site vantage-sim)
+vantage_split_test(app/vantage_site theta_sv "VantageSiteEstimateThetaSVTest.*")
 vantage_add_test(app vantage_trace vantage_trace_test.cpp)
 target_compile_definitions(test_app_vantage_trace PRIVATE
   VANTAGE_TRACE_EXE="$<TARGET_FILE:vantage-trace>")
@@ -31,3 +32,5 @@ vantage_add_test(app vantage_run_faults vantage_run_faults_test.cpp cli_process.
 target_compile_definitions(test_app_vantage_run_faults PRIVATE
   VANTAGE_RUN_EXE="$<TARGET_FILE:vantage-run>")
 add_dependencies(test_app_vantage_run_faults vantage-run)
+set_tests_properties(app/vantage_site app/vantage_site_theta_sv app/vantage_track app/vantage_run
+                     PROPERTIES COST ${VANTAGE_SLOW_TEST_COST})

@@ -83,6 +83,7 @@ vantage_add_test(core/sim head_pose_provider sim/head_pose_provider_test.cpp)
 # calibration/
 vantage_add_test(core/calibration calibration_assistant calibration/calibration_assistant_test.cpp)
 vantage_add_test(core/calibration landmark_registration calibration/landmark_registration_test.cpp)
+set_tests_properties(core/calibration/landmark_registration PROPERTIES COST ${VANTAGE_SLOW_TEST_COST})
 
 # replay/
 vantage_add_test(core/replay replay replay/replay_test.cpp)

@@ -19,7 +19,7 @@ if(XVFB_RUN AND XDOTOOL)
                    ${CMAKE_CURRENT_SOURCE_DIR}/vantage_landmarks_test.sh $<TARGET_FILE:vantage>
                    $<TARGET_FILE:vantage_window_check> $<TARGET_FILE:vantage-track>)
   set_tests_properties(gui/vantage_landmarks PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
-                       TIMEOUT 400)
+                       TIMEOUT 400 COST ${VANTAGE_SLOW_TEST_COST})
   # A new viewing spot from the courtyard panorama through the dialog (Ctrl+N), opened.
   add_test(NAME gui/vantage_new_spot
            COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash
