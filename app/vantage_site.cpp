@@ -16,6 +16,7 @@
 #include "core/calibration/calibration_assistant.h"
 #include "core/calibration/calibration_correspondences.h"
 #include "core/calibration/landmark_registration.h"
+#include "core/calibration/sensor_latency.h"
 #include "core/io/recording.h"
 #include "core/sensor/sensor_track.h"
 #include "core/site/site_document.h"
@@ -112,7 +113,8 @@ int64_t alignedFrameOf(const Site& site, const std::string& recording) {
 Mat3 viewAtFrame(const Site& site, const Recording& rec, int64_t frame) {
   if (!site.calibrationInfo.calibrated)
     throw CliError("the site is not calibrated yet: run `vantage-site calibrate` first");
-  const Quat q = *sensorAt(rec.sensor(), rec.frameTimesNs()[static_cast<size_t>(frame)]);
+  const int64_t tNs = rec.frameTimesNs()[static_cast<size_t>(frame)];
+  const Quat q = *sensorAt(rec.sensor(), tNs + site.calibration.sensorLatencyNs());
   return site.calibration.viewFromSensor(toMatrix(q));
 }
 
@@ -252,6 +254,21 @@ int main(int argc, char** argv) {
   cmdEstimate->add_flag("--force", forceLandmarks,
                         "update the calibration even though the site has landmarks");
 
+  // estimate-latency
+  SensorLatencyOptions latency;
+  auto* cmdLatency = app.add_subcommand(
+      "estimate-latency",
+      "estimate how far the sensor's time stamps lag the camera's, from a recording in which "
+      "the head turns, starting and stopping (docs/calibration.md)");
+  cmdLatency->add_option("site", site, "site file (calibrated)")->required();
+  cmdLatency->add_option("--recording", recording, "recording folder")->required();
+  cmdLatency->add_option("--from-frame", latency.fromFrame, "first frame to look at");
+  cmdLatency->add_option("--seconds", latency.seconds, "how much of the recording to use")
+      ->check(CLI::Range(0.5, 3600.0));
+  cmdLatency->add_option("--search-ms", latency.searchMs, "the lags tried, this far either way")
+      ->check(CLI::Range(1.0, SensorCalibration::kMaxSensorLatencyMs));
+  cmdLatency->add_flag("--dry-run", dryRun, "print the estimate, leave the site as it is");
+
   auto* cmdInfo = app.add_subcommand("info", "print a site file");
   cmdInfo->add_option("site", site, "site file")->required();
   auto* cmdValidate = app.add_subcommand("validate", "check a site file and its models");
@@ -333,8 +350,9 @@ int main(int argc, char** argv) {
       const SensorAverage avg = averageSensor(rec.sensor(), t - half, t + half);
       if (avg.count == 0) throw CliError(noSensorSampleNear(rec, recording, frame, averageMs));
       const Mat3 R_ST0 = avg.R_ST;
-      const SensorCalibration c =
-          SensorCalibration::fromAlignment(initialAzimuthDeg, R_ST0, thetaSVDeg);
+      SensorCalibration c = SensorCalibration::fromAlignment(initialAzimuthDeg, R_ST0, thetaSVDeg);
+      // The latency is the sensor's and the camera's, not the alignment's: it stays.
+      c.sensorLatencyMs = doc.site().calibration.sensorLatencyMs;
       std::ostringstream method;
       method << "visual cue (paper 5.2): " << std::filesystem::path(recording).filename().string()
              << " frame " << frame << ", " << avg.count << " sensor samples averaged";
@@ -410,6 +428,32 @@ int main(int argc, char** argv) {
         for (const char* note : {"; theta_SV estimated", "; phi_SV, psi_SV, theta_SV estimated"})
           if (const size_t at = base.find(note); at != std::string::npos) base.resize(at);
         doc.execute(commands::setCalibration(c, {true, utcNow(), base + method}));
+      }
+    } else if (*cmdLatency) {
+      const Recording rec = openRecordingFor(doc.site(), recording);
+      checkFrame(rec, latency.fromFrame);
+      const Site& s = doc.site();
+      if (!s.calibrationInfo.calibrated)
+        throw CliError("the site is not calibrated yet: run `vantage-site calibrate` first");
+      const SensorLatencyEstimate e = estimateSensorLatency(rec, s.camera, s.calibration, latency);
+      std::printf(
+          "%d of %d frame pairs show a turn; image move vs the sensor's: rms %.3f px at "
+          "no latency, %.3f px at the estimate (sensor gain %.4f)\n",
+          e.pairsUsed, e.pairsLookedAt, e.rmsAtZeroPx, e.rmsAtBestPx, e.scale);
+      if (!e.ok) throw CliError("cannot estimate the sensor latency: " + e.why);
+      std::printf("sensor latency %.2f ms (1-sigma %.2f ms, was %.2f ms)%s\n", e.latencyMs,
+                  e.sigmaMs, s.calibration.sensorLatencyMs, dryRun ? "  (dry run: not saved)" : "");
+      if (!dryRun) {
+        SensorCalibration c = s.calibration;
+        c.sensorLatencyMs = e.latencyMs;
+        char note[160];
+        std::snprintf(note, sizeof note, "; sensor latency %.2f ms (1-sigma %.2f) from %s",
+                      e.latencyMs, e.sigmaMs,
+                      std::filesystem::path(recording).filename().string().c_str());
+        std::string base = s.calibrationInfo.method;
+        if (const size_t at = base.find("; sensor latency"); at != std::string::npos)
+          base.resize(at);
+        doc.execute(commands::setCalibration(c, {true, utcNow(), base + note}));
       }
     } else if (*cmdAdd) {
       const Recording rec = openRecordingFor(doc.site(), recording);

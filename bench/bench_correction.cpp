@@ -1,6 +1,7 @@
-// The real per-frame correction step, DriftCorrector::processFrame, with 10 landmarks in
-// view: patch geometry, target sampling (roll and perspective removed), SSD matching and
-// the paper-mode update, on a view rendered from a synthetic textured panorama.
+// The real per-frame correction step, DriftCorrector::processFrame, with 10 and with 30
+// landmarks in view (a site may carry more than 10; each costs about 2 us): patch geometry, target
+// sampling (roll and perspective removed), SSD matching and the paper-mode update, on a view
+// rendered from a synthetic textured panorama.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgproc.hpp>
@@ -13,7 +14,7 @@ namespace {
 
 struct Scene {
   std::unique_ptr<PanoramaCamera> view;
-  std::vector<Landmark> landmarks;
+  std::vector<Landmark> landmarks;  // 30, on a 6 x 5 grid over the view
   cv::Mat frame;
   Mat3 truth, sensor;
 };
@@ -31,8 +32,8 @@ const Scene& scene() {
     const PinholeCamera camera(sc.view->intrinsics());
     sc.truth = fromEuler(7.3, 4.0, 30.0);
     sc.frame = sc.view->render(sc.truth);
-    for (int i = 0; i < 10; ++i) {
-      const Vec2 px(110 + 105 * (i % 5), 150 + 180 * (i / 5));
+    for (int i = 0; i < 30; ++i) {
+      const Vec2 px(80 + 96 * (i % 6), 100 + 70 * (i / 6));
       auto lm = captureLandmark(sc.frame, camera, sc.truth, landmarkDirection(camera, px, sc.truth),
                                 CaptureOptions{});
       if (!lm) continue;
@@ -46,23 +47,29 @@ const Scene& scene() {
   return s;
 }
 
-void BM_Correct10_DriftCorrector(benchmark::State& state) {
+// state.range(0) landmarks: the first of the grid's rows.
+void BM_Correct_DriftCorrector(benchmark::State& state) {
   const Scene& s = scene();
-  if (s.landmarks.size() != 10) {
-    state.SkipWithError("could not capture 10 landmarks");
+  const size_t count = static_cast<size_t>(state.range(0));
+  if (s.landmarks.size() < count) {
+    state.SkipWithError("could not capture the landmarks");
     return;
   }
-  DriftCorrector corrector(s.view->intrinsics(), s.landmarks, CompensatorOptions{});
+  const std::vector<Landmark> landmarks(s.landmarks.begin(),
+                                        s.landmarks.begin() + static_cast<std::ptrdiff_t>(count));
+  DriftCorrector corrector(s.view->intrinsics(), landmarks, CompensatorOptions{});
   for (int i = 0; i < 200; ++i) corrector.processFrame(i, s.frame, s.sensor);  // warm up
   int64_t t = 0;
   for (auto _ : state) {
     corrector.setCorrection({});  // every iteration does the same work: 0.2 deg to correct
     FrameResult r = corrector.processFrame(t++, s.frame, s.sensor);
     benchmark::DoNotOptimize(r);
-    if (r.used != 10) state.SkipWithError("not all 10 landmarks were used");
+    if (r.used != static_cast<int>(count)) state.SkipWithError("not every landmark was used");
   }
 }
-BENCHMARK(BM_Correct10_DriftCorrector)
+BENCHMARK(BM_Correct_DriftCorrector)
+    ->Arg(10)
+    ->Arg(30)
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(10)
     ->ReportAggregatesOnly(true);

@@ -52,6 +52,8 @@ add_library(vantage_runtime SHARED
   sensor/panorama.h
   sensor/sensor_calibration.cpp
   sensor/sensor_calibration.h
+  sensor/sensor_extrapolation.cpp
+  sensor/sensor_extrapolation.h
   sensor/sensor_track.cpp
   sensor/sensor_track.h
   sensor/source.h
@@ -163,6 +165,8 @@ add_library(vantage_core STATIC
   calibration/calibration_correspondences.h
   calibration/landmark_registration.cpp
   calibration/landmark_registration.h
+  calibration/sensor_latency.cpp
+  calibration/sensor_latency.h
   replay/check_points.cpp
   replay/check_points.h
   replay/live_verification.cpp

@@ -6,10 +6,10 @@
 # (tests/core/sim/simulator_prefix_test.cpp).
 #
 #   scripts/experiment.sh --panorama city --sensor fog --mode paper --minutes 40 --seed 1 \
-#       --out /tmp/exp [--build-dir build] [--initial-azimuth-deg 30]
+#       --out /tmp/exp [--build-dir build] [--initial-azimuth-deg 30] [--landmarks 10]
 set -euo pipefail
 
-panorama="" sensor=fog mode=paper minutes=40 seed=1 out="" build=build azimuth=30
+panorama="" sensor=fog mode=paper minutes=40 seed=1 out="" build=build azimuth=30 landmarks=10
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --panorama) panorama=$2; shift 2 ;;
@@ -20,6 +20,7 @@ while [[ $# -gt 0 ]]; do
     --out) out=$2; shift 2 ;;
     --build-dir) build=$2; shift 2 ;;
     --initial-azimuth-deg) azimuth=$2; shift 2 ;;
+    --landmarks) landmarks=$2; shift 2 ;;
     *) echo "experiment.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -52,6 +53,9 @@ rm -f "$site" "$site.bak"
 "$bin/vantage-site" calibrate "$site" --recording "$rec" --at-frame 45 \
   --initial-azimuth-deg "$azimuth"
 
+# 3b. The sensor's latency against the camera, from the turns of the whole recording.
+"$bin/vantage-site" estimate-latency "$site" --recording "$rec" --from-frame 45 --seconds 120
+
 # 4. theta_SV from the recording, with the tilt drift model (docs/calibration.md): both
 # simulated sensors have a slowly varying tilt error.
 if ! "$bin/vantage-site" --help 2>/dev/null | grep -q estimate-theta-sv; then
@@ -62,7 +66,8 @@ fi
 "$bin/vantage-site" estimate-theta-sv "$site" --recording "$rec" --tilt-knot-s 10
 
 # 5. Landmarks from the hold on (the first ones are registered in the calibration view).
-"$bin/vantage-site" auto-landmarks "$site" --recording "$rec" --count 10 --from-frame 45 --seconds 120
+"$bin/vantage-site" auto-landmarks "$site" --recording "$rec" --count "$landmarks" \
+  --from-frame 45 --seconds 120
 
 # 6. The whole run on the simulator, same seed: its first 120 s are the recording's.
 "$bin/vantage-track" --site "$site" --simulate "${sim[@]}" --minutes "$minutes" \

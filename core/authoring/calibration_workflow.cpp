@@ -49,6 +49,7 @@ Result<Capture> CalibrationWorkflow::capture() {
     const Site& site = document_.site();
     const double thetaSV = site.calibrationInfo.calibrated ? site.calibration.thetaSVDeg : 0.0;
     c.calibration = SensorCalibration::fromAlignment(thetaVW0Deg_, c.average.R_ST, thetaSV);
+    c.calibration.sensorLatencyMs = site.calibration.sensorLatencyMs;  // the sensor's, it stays
     CalibrationInfo info;
     info.calibrated = true;
     info.createdUtc = utcNow();

@@ -79,7 +79,7 @@ CorrespondenceSet collectCorrespondences(const Recording& recording,
   for (int64_t f = options.fromFrame; f < recording.frameCount(); f += options.everyFrames) {
     const int64_t t = times[static_cast<size_t>(f)];
     if ((t - t0) * 1e-9 > options.seconds) break;
-    const std::optional<Quat> q = sensorAt(recording.sensor(), t);
+    const std::optional<Quat> q = sensorAt(recording.sensor(), t + calibration.sensorLatencyNs());
     if (!q) break;
     const Mat3 R_ST = toMatrix(*q);
     const Mat3 R_VW = calibration.viewFromSensor(R_ST);

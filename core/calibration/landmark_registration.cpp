@@ -89,8 +89,8 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
   for (int64_t f = first; f <= lastFrame && (next < order.size() || !pending.empty()); ++f) {
     const int64_t tNs = recording.frameTimesNs()[static_cast<size_t>(f)];
     const cv::Mat image = reader.read(f);
-    const Mat3 R_sensor =
-        site.calibration.viewFromSensor(toMatrix(*sensorAt(recording.sensor(), tNs)));
+    const Mat3 R_sensor = site.calibration.viewFromSensor(
+        toMatrix(*sensorAt(recording.sensor(), tNs + site.calibration.sensorLatencyNs())));
     const FrameResult result = corrector.processFrame(tNs, image, R_sensor);
     const Mat3 R_corrected = corrector.correction().apply(R_sensor);
     const bool current = result.used > 0 || f - first <= kCalibrationFreshFrames;

@@ -203,8 +203,11 @@ std::optional<FieldPose> FieldRuntime::poseAt(int64_t tNs) const {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!newestSampleTNs_) return std::nullopt;
-    if (tNs > *newestSampleTNs_) predicted = predictor_.predict(tNs);
-    pose.sensorTNs = std::min(tNs, *newestSampleTNs_);
+    // The sensor lags the camera by its latency: the pose at tNs is the sample stamped
+    // tNs + latency (as DriftCompensator::sensorOrientation has it).
+    const int64_t sensorTNs = tNs + site_.calibration.sensorLatencyNs();
+    if (sensorTNs > *newestSampleTNs_) predicted = predictor_.predict(sensorTNs);
+    pose.sensorTNs = std::min(sensorTNs, *newestSampleTNs_);
     absorbResultsLocked();
     pose.landmarksUsed = landmarksUsed_;
     if (lastUpdateTNs_) pose.sinceUpdateSec = static_cast<double>(tNs - *lastUpdateTNs_) * 1e-9;

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 
-#include "core/math/rotation.h"
-
 namespace vantage {
 
 void OrientationPredictor::add(const SensorSample& sample) {
@@ -21,25 +19,8 @@ std::optional<int64_t> OrientationPredictor::newestTNs() const {
 
 std::optional<SensorPrediction> OrientationPredictor::predict(int64_t tNs) const {
   if (recent_.empty()) return std::nullopt;
-  const SensorSample& newest = recent_.back();
-  SensorPrediction p;
-  p.R_ST = newest.R_ST;
-  p.newestTNs = newest.tNs;
-  const int64_t ahead = std::max<int64_t>(0, tNs - newest.tNs);
-  p.capped = ahead > options_.maxPredictionNs;
-  p.aheadNs = std::min(ahead, options_.maxPredictionNs);
-  if (recent_.size() < 2) return p;
-  const SensorSample& base = recent_.front();
-  const int64_t spanNs = newest.tNs - base.tNs;
-  if (spanNs <= 0 || spanNs > options_.maxRateGapNs) return p;
-  // D = R_new R_base^T, the turn between the two samples as seen in S.
-  const Eigen::AngleAxisd turn(newest.R_ST * base.R_ST.conjugate());
-  const double radPerNs = turn.angle() / static_cast<double>(spanNs);
-  p.rateDegPerSec = radToDeg(radPerNs * 1e9);
-  if (p.aheadNs == 0 || turn.angle() == 0.0) return p;
-  const Eigen::AngleAxisd onward(radPerNs * static_cast<double>(p.aheadNs), turn.axis());
-  p.R_ST = (Quat(onward) * newest.R_ST).normalized();
-  return p;
+  return continueTurn(recent_.size() < 2 ? nullptr : &recent_.front(), recent_.back(), tNs,
+                      options_);
 }
 
 }  // namespace vantage

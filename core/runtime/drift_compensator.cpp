@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "core/sensor/sensor_track.h"
+#include "core/sensor/sensor_extrapolation.h"
 
 namespace vantage {
 
@@ -47,8 +47,10 @@ void DriftCompensator::addSensorSample(const SensorSample& sample) {
 }
 
 std::optional<Quat> DriftCompensator::sensorAt(int64_t tNs) const {
+  // The sample stamped t + latency is the orientation the camera had at t; past the newest
+  // sample (a frame between two samples, or a lagging sensor) the turn is continued.
   std::lock_guard<std::mutex> lock(sensorMutex_);
-  return vantage::sensorAt(samples_, tNs);
+  return sensorAtOrAhead(samples_, tNs + calibration_.sensorLatencyNs());
 }
 
 std::optional<Mat3> DriftCompensator::sensorOrientation(int64_t tNs) const {

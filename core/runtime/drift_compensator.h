@@ -38,8 +38,10 @@ class DriftCompensator {
   // Hands a frame (CV_8UC1, the camera's size) to the matching thread; the image is copied.
   void addFrame(int64_t tNs, const cv::Mat& image);
 
-  // Eq. (5) at tNs from the sensor alone (slerp between samples; held at the ends).
-  // nullopt before the first sample.
+  // Eq. (5) at camera time tNs from the sensor alone: the sensor at tNs plus its latency
+  // (calibration().sensorLatencyMs), slerped between samples, continued at the last rate
+  // past the newest (core/sensor/sensor_extrapolation.h), held before the first. nullopt
+  // before the first sample.
   std::optional<Mat3> sensorOrientation(int64_t tNs) const;
   // The same with the current drift correction applied.
   std::optional<Mat3> correctedOrientation(int64_t tNs) const;

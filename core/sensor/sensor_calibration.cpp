@@ -1,6 +1,12 @@
 #include "core/sensor/sensor_calibration.h"
 
+#include <cmath>
+
 namespace vantage {
+
+int64_t SensorCalibration::sensorLatencyNs() const {
+  return static_cast<int64_t>(std::llround(sensorLatencyMs * 1e6));
+}
 
 SensorCalibration SensorCalibration::fromAlignment(double thetaVW0Deg, const Mat3& R_ST0,
                                                    double thetaSVDeg) {

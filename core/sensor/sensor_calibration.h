@@ -4,6 +4,8 @@
 // with R_SV = R_VS^-1 = Rz(phi_SV) Rx(psi_SV) Ry(theta_SV). Degrees throughout.
 #pragma once
 
+#include <cstdint>
+
 #include "core/math/rotation.h"
 
 namespace vantage {
@@ -14,6 +16,15 @@ struct SensorCalibration {
   double psiSVDeg = 0.0;     // pitch of R_SV, eq. (9)
   double thetaSVDeg = 0.0;   // azimuth of R_SV: not observable from one view, tuned by hand
   double thetaTWDeg = 0.0;   // azimuth of T in W, eq. (11)
+  // How far the sensor's stamps lag the camera's: the sample stamped t reports the
+  // orientation the camera had at t - sensorLatencyMs (estimated from a recording,
+  // core/calibration/sensor_latency.h). A frame at t is matched against the sensor at
+  // t + sensorLatencyMs.
+  double sensorLatencyMs = 0.0;
+  // The largest latency a site may carry either way (a wrong clock beyond this is no lag).
+  static constexpr double kMaxSensorLatencyMs = 500.0;
+
+  int64_t sensorLatencyNs() const;
 
   // Calibration from the sensor output R_ST^0 captured while the camera was at
   // Ry(thetaVW0): eqs. (8), (9) and (11) for the given thetaSV.

@@ -511,6 +511,15 @@ void readCalibration(const Node& c, SensorCalibration& cal, CalibrationInfo& inf
   if (psi) cal.psiSVDeg = *psi;
   if (sv) cal.thetaSVDeg = *sv;
   if (tw) cal.thetaTWDeg = *tw;
+  // Optional (sites before it have none: no latency).
+  const Node lag = c.get("sensor_latency_ms", false);
+  if (const auto ms = lag.asNumber()) {
+    if (std::abs(*ms) > SensorCalibration::kMaxSensorLatencyMs)
+      lag.fail("must be between " + fmt(-SensorCalibration::kMaxSensorLatencyMs) + " and " +
+               fmt(SensorCalibration::kMaxSensorLatencyMs) + ", got " + fmt(*ms));
+    else
+      cal.sensorLatencyMs = *ms;
+  }
 
   // R_VS is written for people and other tools; the angles are what is loaded.
   const Node r = c.get("R_VS");
@@ -1081,6 +1090,7 @@ class Writer {
     cb["psi_SV_deg"] = num("/calibration/psi_SV_deg", cal.psiSVDeg);
     cb["theta_SV_deg"] = num("/calibration/theta_SV_deg", cal.thetaSVDeg);
     cb["theta_TW_deg"] = num("/calibration/theta_TW_deg", cal.thetaTWDeg);
+    cb["sensor_latency_ms"] = num("/calibration/sensor_latency_ms", cal.sensorLatencyMs);
     const Mat3 R = cal.R_VS();
     ojson rows = ojson::array();
     for (int r = 0; r < 3; ++r) {

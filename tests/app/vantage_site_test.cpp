@@ -67,6 +67,24 @@ TEST_F(VantageSiteTest, CalibrateAndAutoLandmarksGiveASiteTheRuntimeTracks) {
   r = run("calibrate " + site + " --recording " + rec() +
           " --at-frame 45 --initial-azimuth-deg 30 --theta-sv-deg " + std::to_string(thetaSV));
   ASSERT_EQ(r.exitCode, 0) << r.output;
+  // The sensor's latency (the simulator's fibre-optic gyro lags 2 ms), from the turns.
+  r = run("estimate-latency " + site + " --recording " + rec() + " --from-frame 45 --dry-run");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("(dry run: not saved)"), std::string::npos) << r.output;
+  EXPECT_EQ(loadSite(site).calibration.sensorLatencyMs, 0.0);
+  r = run("estimate-latency " + site + " --recording " + rec() + " --from-frame 45");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const double latencyMs = loadSite(site).calibration.sensorLatencyMs;
+  EXPECT_NEAR(latencyMs, recording.meta().simulation->sensorModel.at("latencyMs").get<double>(),
+              1.5)
+      << r.output;
+  EXPECT_NE(loadSite(site).calibrationInfo.method.find("; sensor latency"), std::string::npos);
+  // Calibrating again keeps it: it is the sensor's and the camera's, not the alignment's.
+  r = run("calibrate " + site + " --recording " + rec() +
+          " --at-frame 45 --initial-azimuth-deg 30 --theta-sv-deg " + std::to_string(thetaSV));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_EQ(loadSite(site).calibration.sensorLatencyMs, latencyMs);
+
   r = run("auto-landmarks " + site + " --recording " + rec() + " --count 10 --from-frame 90");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   r = run("validate " + site);
@@ -106,7 +124,8 @@ TEST_F(VantageSiteTest, CalibrateAndAutoLandmarksGiveASiteTheRuntimeTracks) {
   double worstDeg = 0;
   for (int64_t f = 120; f < recording.frameCount(); f += 3) {
     const int64_t t = recording.frameTimesNs()[static_cast<size_t>(f)];
-    const Mat3 sensor = s.calibration.viewFromSensor(toMatrix(*sensorAt(recording.sensor(), t)));
+    const Mat3 sensor = s.calibration.viewFromSensor(
+        toMatrix(*sensorAt(recording.sensor(), t + s.calibration.sensorLatencyNs())));
     const FrameResult fr = corrector.processFrame(t, reader.read(f), sensor);
     visible += fr.visible;
     reliable += fr.reliable;

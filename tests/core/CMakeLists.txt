@@ -30,6 +30,7 @@ vantage_add_test(core/math timed_interpolation math/timed_interpolation_test.cpp
 vantage_add_test(core/sensor camera sensor/camera_test.cpp)
 vantage_add_test(core/sensor panorama sensor/panorama_test.cpp)
 vantage_add_test(core/sensor sensor_calibration sensor/sensor_calibration_test.cpp)
+vantage_add_test(core/sensor sensor_extrapolation sensor/sensor_extrapolation_test.cpp)
 
 # vision/
 vantage_add_test(core/vision landmark vision/landmark_test.cpp)
@@ -83,6 +84,7 @@ vantage_add_test(core/sim head_pose_provider sim/head_pose_provider_test.cpp)
 # calibration/
 vantage_add_test(core/calibration calibration_assistant calibration/calibration_assistant_test.cpp)
 vantage_add_test(core/calibration landmark_registration calibration/landmark_registration_test.cpp)
+vantage_add_test(core/calibration sensor_latency calibration/sensor_latency_test.cpp)
 
 # replay/
 vantage_add_test(core/replay replay replay/replay_test.cpp)

@@ -84,10 +84,33 @@ TEST(DriftCompensator, SensorOrientationInterpolatesBetweenSamples) {
   // Between samples (10 ms into a 40 ms gap) the slerp is within the motion's curvature.
   const int64_t t = 130'000'000;
   EXPECT_LT(rotationAngleDeg(*compensator.sensorOrientation(t), truthAt(t)), 0.01);
-  // Out-of-order samples are ignored; times past the end hold the last sample.
+  // Out-of-order samples are ignored.
   compensator.addSensorSample(sample(rig, 10, 5.0));
-  EXPECT_LT(rotationAngleDeg(*compensator.sensorOrientation(900'000'000), truthAt(400'000'000)),
+  EXPECT_LT(rotationAngleDeg(*compensator.sensorOrientation(t), truthAt(t)), 0.01);
+  // Past the newest sample the last turn goes on (a frame between two samples gets where the
+  // head is, not where it was), for at most 100 ms: 900 ms gives what 500 ms gives.
+  EXPECT_LT(rotationAngleDeg(*compensator.sensorOrientation(420'000'000), truthAt(420'000'000)),
+            0.02);
+  EXPECT_GT(rotationAngleDeg(truthAt(400'000'000), truthAt(420'000'000)), 0.1);
+  EXPECT_LT(rotationAngleDeg(*compensator.sensorOrientation(900'000'000),
+                             *compensator.sensorOrientation(500'000'000)),
             1e-9);
+}
+
+TEST(DriftCompensator, SensorOrientationIsTakenAtTheFrameTimePlusTheLatency) {
+  Rig rig = makeRig();
+  rig.calibration.sensorLatencyMs = 12.0;
+  DriftCompensator compensator(CameraIntrinsics::paperCamera(), rig.calibration, {},
+                               CompensatorOptions{});
+  // The sample stamped t reports the orientation of t - 12 ms (the head turns at 8 deg/s).
+  for (int64_t t = 0; t <= 400'000'000; t += kSensorNs) {
+    const Mat3 past = truthAt(t - 12'000'000);
+    compensator.addSensorSample({t, toQuat(sensorReading(rig.R_VS, rig.thetaTW, past))});
+  }
+  for (int64_t t : {int64_t{100'000'000}, int64_t{250'000'000}, int64_t{398'000'000}})
+    EXPECT_LT(rotationAngleDeg(*compensator.sensorOrientation(t), truthAt(t)), 0.002) << t;
+  // Without the latency it would be 12 ms behind: about 0.1 deg.
+  EXPECT_GT(rotationAngleDeg(truthAt(250'000'000), truthAt(238'000'000)), 0.09);
 }
 
 TEST(DriftCompensator, LiveModeDropsFramesInsteadOfWaiting) {

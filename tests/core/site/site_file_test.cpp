@@ -175,6 +175,7 @@ void expectSameSite(const Site& a, const Site& b) {
   EXPECT_EQ(a.calibration.psiSVDeg, b.calibration.psiSVDeg);
   EXPECT_EQ(a.calibration.thetaSVDeg, b.calibration.thetaSVDeg);
   EXPECT_EQ(a.calibration.thetaTWDeg, b.calibration.thetaTWDeg);
+  EXPECT_EQ(a.calibration.sensorLatencyMs, b.calibration.sensorLatencyMs);
   EXPECT_EQ(a.calibrationInfo.calibrated, b.calibrationInfo.calibrated);
   EXPECT_EQ(a.calibrationInfo.createdUtc, b.calibrationInfo.createdUtc);
   EXPECT_EQ(a.calibrationInfo.method, b.calibrationInfo.method);
@@ -600,15 +601,13 @@ TEST(SiteFile, KalibrStyleFourDistortionCoefficients) {
 
 TEST(SiteFile, ReportsEveryMissingField) {
   // Every key this reader needs, removed one at a time, is reported by its pointer.
-  const std::set<std::string> descriptive = {"/conventions/reference",
-                                             "/conventions/units/image",
-                                             "/conventions/frames",
-                                             "/conventions/rotation_meaning",
-                                             "/conventions/euler_meaning",
-                                             "/conventions/quaternion_meaning",
-                                             "/conventions/image",
-                                             "/conventions/direction",
-                                             "/site/wgs84"};
+  const std::set<std::string> descriptive = {
+      "/conventions/reference", "/conventions/units/image", "/conventions/frames",
+      "/conventions/rotation_meaning", "/conventions/euler_meaning",
+      "/conventions/quaternion_meaning", "/conventions/image", "/conventions/direction",
+      "/site/wgs84",
+      // optional, 0 when absent (sites before it)
+      "/calibration/sensor_latency_ms"};
   const json valid = validDoc();
   int checked = 0;
   std::function<void(const json&, const std::string&)> walk = [&](const json& v,
@@ -1090,6 +1089,37 @@ TEST(SiteFileKill, KilledSaveLeavesACompleteFile) {
   }
   RecordProperty("saw_a", sawA);
   RecordProperty("saw_b", sawB);
+}
+
+}  // namespace
+}  // namespace vantage
+
+namespace vantage {
+namespace {
+
+TEST(SiteFile, SensorLatencyRoundTripsIsOptionalAndRangeChecked) {
+  json doc = validDoc();
+  doc["calibration"]["sensor_latency_ms"] = 9.75;
+  const Site withLag = parseSite(doc.dump(), "");
+  EXPECT_DOUBLE_EQ(withLag.calibration.sensorLatencyMs, 9.75);
+  EXPECT_EQ(withLag.calibration.sensorLatencyNs(), 9'750'000);
+
+  // Saved and loaded again, it is kept.
+  TempDir dir;
+  const std::string path = dir / "site.json";
+  saveSite(withLag, path);
+  EXPECT_DOUBLE_EQ(loadSite(path).calibration.sensorLatencyMs, 9.75);
+
+  // Sites written before it have none: no latency.
+  doc["calibration"].erase("sensor_latency_ms");
+  EXPECT_DOUBLE_EQ(parseSite(doc.dump(), "").calibration.sensorLatencyMs, 0.0);
+
+  doc["calibration"]["sensor_latency_ms"] = 900.0;
+  EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/calibration/sensor_latency_ms",
+                                                      "must be between -500 and 500, got 900")));
+  doc["calibration"]["sensor_latency_ms"] = "10";
+  EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/calibration/sensor_latency_ms",
+                                                      "expected a number, got a string")));
 }
 
 }  // namespace
