@@ -48,11 +48,23 @@ struct ModelRef {
   std::string sha256;  // lower-case hex of the file's bytes
 };
 
+// The source a site was authored on, for the authoring tool to open a bare site (one
+// without a project) on it; the runtime does not read it.
+struct AuthoredWith {
+  enum class Kind { kPanorama, kRecording };
+  Kind kind = Kind::kPanorama;
+  // The panorama image (a path, or a file name found as the project's panoramas are) or the
+  // recording folder: relative to the site file's folder, or absolute.
+  std::string path;
+  bool operator==(const AuthoredWith& o) const { return kind == o.kind && path == o.path; }
+};
+
 struct Site {
   std::string name;
   std::string notes;
   Vec3 viewpointW = Vec3::Zero();  // viewpoint in the models' world frame, metres
   std::optional<Wgs84> wgs84;
+  std::optional<AuthoredWith> authoredWith;
   CameraIntrinsics camera = CameraIntrinsics::paperCamera();
   SensorCalibration calibration;
   CalibrationInfo calibrationInfo;

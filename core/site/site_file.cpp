@@ -420,6 +420,14 @@ void readConventions(const Node& c) {
 // ---------------------------------------------------------------------------------------
 // Sections
 
+bool hasControlCharacter(const std::string& s) {
+  for (char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) return true;
+  }
+  return false;
+}
+
 void readSiteSection(const Node& s, Site& site) {
   if (auto v = s.text("name", lim::kMaxNameBytes)) site.name = *v;
   if (auto v = s.text("notes", lim::kMaxNotesBytes)) site.notes = *v;
@@ -429,6 +437,17 @@ void readSiteSection(const Node& s, Site& site) {
     const auto lon = w.number("lon_deg", -180, 180);
     const auto alt = w.number("alt_m");
     if (lat && lon && alt) site.wgs84 = Wgs84{*lat, *lon, *alt};
+  }
+  if (const Node a = s.object("authored_with", false)) {
+    const auto kind = a.choice("kind", {"panorama", "recording"});
+    const Node pathNode = a.get("path");
+    const auto path = pathNode.asText(lim::kMaxPathBytes);
+    if (path && path->empty()) pathNode.fail("expected a path, got an empty string");
+    if (path && hasControlCharacter(*path)) pathNode.fail("control characters in a path");
+    if (kind && path && !path->empty() && !hasControlCharacter(*path))
+      site.authoredWith = AuthoredWith{
+          *kind == "recording" ? AuthoredWith::Kind::kRecording : AuthoredWith::Kind::kPanorama,
+          *path};
   }
 }
 
@@ -1056,6 +1075,13 @@ class Writer {
       w["lon_deg"] = num("/site/wgs84/lon_deg", site.wgs84->longitudeDeg);
       w["alt_m"] = num("/site/wgs84/alt_m", site.wgs84->altitudeM);
       s["wgs84"] = w;
+    }
+    if (site.authoredWith) {
+      ojson a = ojson::object();
+      a["kind"] =
+          site.authoredWith->kind == AuthoredWith::Kind::kRecording ? "recording" : "panorama";
+      a["path"] = str("/site/authored_with/path", site.authoredWith->path);
+      s["authored_with"] = a;
     }
     doc["site"] = s;
 

@@ -21,8 +21,8 @@ namespace vantage {
 // same major version and a newer minor are read (keys this reader does not know are
 // ignored); a newer major version is refused; version 0.9 is migrated.
 constexpr int kSiteFormatMajor = 1;
-constexpr int kSiteFormatMinor = 0;
-constexpr const char* kSiteFormatVersion = "1.0";
+constexpr int kSiteFormatMinor = 1;  // 1.1 added site.authored_with
+constexpr const char* kSiteFormatVersion = "1.1";
 
 // What a site file may hold; anything beyond is refused before it costs memory or time.
 namespace site_limits {

@@ -159,6 +159,7 @@ void expectSameSite(const Site& a, const Site& b) {
     EXPECT_EQ(a.wgs84->longitudeDeg, b.wgs84->longitudeDeg);
     EXPECT_EQ(a.wgs84->altitudeM, b.wgs84->altitudeM);
   }
+  EXPECT_TRUE(a.authoredWith == b.authoredWith);
   EXPECT_EQ(a.camera.width, b.camera.width);
   EXPECT_EQ(a.camera.height, b.camera.height);
   EXPECT_EQ(a.camera.fx, b.camera.fx);
@@ -268,6 +269,36 @@ TEST(SiteFile, RoundTripIsExact) {
   }
 }
 
+// What a site was authored on (1.1) comes back; a file without it reads as none, and a
+// broken one names the key.
+TEST(SiteFile, TheSourceASiteWasAuthoredOnRoundTrips) {
+  Site site = makeSite(8, 1, 3);
+  for (const AuthoredWith& a : {AuthoredWith{AuthoredWith::Kind::kPanorama, "city.exr"},
+                                AuthoredWith{AuthoredWith::Kind::kRecording, "../recs/walk 1"}}) {
+    site.authoredWith = a;
+    const std::string text = serializeSite(site);
+    const json doc = json::parse(text);
+    EXPECT_EQ(doc["site"]["authored_with"]["path"], a.path);
+    expectSameSite(site, parseSite(text, ""));
+  }
+  site.authoredWith.reset();
+  EXPECT_FALSE(json::parse(serializeSite(site))["site"].contains("authored_with"));
+  EXPECT_FALSE(parseSite(validDoc().dump(), "").authoredWith);
+
+  json doc = validDoc();
+  doc["site"]["authored_with"] = {{"kind", "camera"}, {"path", "x"}};
+  EXPECT_THAT(problemsOfDoc(doc),
+              ElementsAre(Problem("/site/authored_with/kind",
+                                  "expected one of \"panorama\", \"recording\", got \"camera\"")));
+  doc["site"]["authored_with"] = {{"kind", "panorama"}, {"path", ""}};
+  EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/site/authored_with/path",
+                                                      "expected a path, got an empty string")));
+  doc["site"]["authored_with"] = {{"kind", "recording"}};
+  EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/site/authored_with/path", "missing")));
+  site.authoredWith = AuthoredWith{AuthoredWith::Kind::kPanorama, "a\nb"};
+  EXPECT_THROW(serializeSite(site), SiteFileError);
+}
+
 TEST(SiteFile, RoundTripKeepsAwkwardNumbersExactly) {
   Site site = makeSite(8, 2, 5);
   site.camera.distortion.k3 = -0.0;
@@ -290,7 +321,7 @@ TEST(SiteFile, WritingIsDeterministicAndStable) {
   const std::string text = serializeSite(site);
   EXPECT_EQ(serializeSite(site), text);
   // Keys in a fixed order, the format first; the document ends with a newline.
-  EXPECT_THAT(text, StartsWith("{\n  \"format\": \"vantage-site\",\n  \"version\": \"1.0\",\n"));
+  EXPECT_THAT(text, StartsWith("{\n  \"format\": \"vantage-site\",\n  \"version\": \"1.1\",\n"));
   EXPECT_EQ(text.back(), '\n');
   // Loading and saving again changes nothing but (at most) the last bit of a quaternion.
   const std::string again = serializeSite(parseSite(text, ""));
@@ -354,7 +385,7 @@ TEST(SiteFile, MigratesVersion0_9) {
   EXPECT_EQ(old.matcher.compensator.reacquireHalfRangePx, defaults.reacquireHalfRangePx);
   // Saving writes the current layout.
   const json saved = json::parse(serializeSite(old));
-  EXPECT_EQ(saved["version"], "1.0");
+  EXPECT_EQ(saved["version"], "1.1");
   EXPECT_TRUE(saved["calibration"].contains("theta_SV_deg"));
   EXPECT_TRUE(saved["landmarks"][0].contains("direction_c0"));
 }
@@ -391,14 +422,14 @@ TEST(SiteFile, RefusesNewerMajorVersions) {
   EXPECT_THAT(problemsOfDoc(doc),
               ElementsAre(Problem("/version",
                                   "the file is version 2.0, newer than this reader, which reads "
-                                  "version 1.0 and older: a newer Vantage is needed")));
+                                  "version 1.1 and older: a newer Vantage is needed")));
   doc = validDoc();
   doc["version"] = "1.4";
   doc["min_reader_version"] = "1.3";
   EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/min_reader_version",
                                                       "the file (version 1.4) needs a reader of "
                                                       "version 1.3 or newer; this reader is "
-                                                      "version 1.0")));
+                                                      "version 1.1")));
 }
 
 TEST(SiteFile, VersionStrings) {
