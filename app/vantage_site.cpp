@@ -13,10 +13,12 @@
 #include <optional>
 #include <sstream>
 
+#include "core/authoring/project_file.h"
 #include "core/calibration/calibration_assistant.h"
 #include "core/calibration/calibration_correspondences.h"
 #include "core/calibration/landmark_registration.h"
 #include "core/io/recording.h"
+#include "core/sensor/panorama.h"
 #include "core/sensor/sensor_track.h"
 #include "core/site/site_document.h"
 #include "core/site/site_file.h"
@@ -155,7 +157,12 @@ int main(int argc, char** argv) {
   cmdNew->add_option("--out", newOut, "site file to create")->required();
   cmdNew->add_option("--name", newName, "site name");
   cmdNew->add_option("--camera-from", newFromRecording,
-                     "take the camera from a recording's meta.json");
+                     "take the camera from a recording's meta.json (the site records that it "
+                     "was authored on it: the tool opens the site on it)");
+  std::string newPanorama;
+  cmdNew->add_option("--panorama", newPanorama,
+                     "the panorama the site is authored on in the simulator (recorded in the "
+                     "site: the tool opens the site on it)");
   cmdNew->add_option("--width", width, "image width px")->check(CLI::Range(16, 16384));
   cmdNew->add_option("--height", height, "image height px")->check(CLI::Range(16, 16384));
   cmdNew->add_option("--hfov-deg", hfovDeg, "horizontal field of view")
@@ -265,11 +272,23 @@ int main(int argc, char** argv) {
       const FileLock lock(newOut, lockWait);
       if (std::filesystem::exists(newOut) && !force)
         throw CliError(newOut + " exists (use --force to replace it)");
+      if (!newFromRecording.empty() && !newPanorama.empty())
+        throw CliError("--camera-from and --panorama name two sources: give one");
       Site s;
       s.name = newName.empty() ? std::filesystem::path(newOut).stem().string() : newName;
       s.camera = newFromRecording.empty()
                      ? CameraIntrinsics::fromFov(width, height, hfovDeg, vfovDeg)
                      : Recording::open(newFromRecording).meta().camera;
+      // What the site is authored on, relative to its folder when inside it, for the tool
+      // to open a bare site on (a site without a project).
+      if (!newFromRecording.empty())
+        s.authoredWith =
+            AuthoredWith{AuthoredWith::Kind::kRecording, pathForProject(newFromRecording, newOut)};
+      if (!newPanorama.empty()) {
+        readPanoramaHeader(newPanorama);
+        s.authoredWith =
+            AuthoredWith{AuthoredWith::Kind::kPanorama, pathForProject(newPanorama, newOut)};
+      }
       saveSite(s, newOut);
       std::printf("created %s: camera %s\n", newOut.c_str(), describeCamera(s.camera).c_str());
       return 0;

@@ -182,10 +182,14 @@ add_library(vantage_core STATIC
   authoring/document_files.h
   authoring/landmark_editor.cpp
   authoring/landmark_editor.h
+  authoring/model_placement.cpp
+  authoring/model_placement.h
   authoring/new_spot.cpp
   authoring/new_spot.h
   authoring/operator_messages.h
   authoring/project_file.cpp
+  authoring/project_commands.cpp
+  authoring/project_commands.h
   authoring/project_file.h
   authoring/project_source.cpp
   authoring/project_source.h
@@ -195,6 +199,8 @@ add_library(vantage_core STATIC
   authoring/recovery_file.h
   authoring/remembered_folders.cpp
   authoring/remembered_folders.h
+  authoring/site_setup.cpp
+  authoring/site_setup.h
   authoring/site_wireframes.cpp
   authoring/site_wireframes.h
   authoring/source_feed.cpp

@@ -62,6 +62,18 @@ Status AssistantObservations::addObservation(const Vec2& pixel) {
   return Done{};
 }
 
+size_t AssistantObservations::forgetModelGeometry() {
+  pickedVertex_.reset();
+  const size_t before = observations_.size();
+  observations_.erase(
+      std::remove_if(observations_.begin(), observations_.end(),
+                     [](const CalibrationObservation& o) { return o.directionW.has_value(); }),
+      observations_.end());
+  const size_t gone = before - observations_.size();
+  if (gone > 0) lastFit_.reset();
+  return gone;
+}
+
 void AssistantObservations::removeLastObservation() {
   if (!observations_.empty()) observations_.pop_back();
 }

@@ -56,6 +56,9 @@ class AssistantObservations {
   void removeLastObservation();
   void removeObservation(size_t index);  // the last fit's residuals no longer apply: cleared
   void clearObservations();
+  // The models or the viewpoint changed: the picked vertex and the observations of vertices
+  // (whose directions came from the old geometry) go, with the fit; how many went.
+  size_t forgetModelGeometry();
   AssistantReadiness readiness() const;
   // Where observation `index`'s point is in the shown frame: the ray it was seen along,
   // turned with the head since (the overlay's orientation now); nullopt behind the camera.

@@ -25,18 +25,19 @@ double initialThetaVW0Deg(const DocumentFiles& files) {
 
 }  // namespace
 
-AuthoringSession::Parts::Parts(OpenedFiles opened, RecentFiles& recent,
+AuthoringSession::Parts::Parts(OpenedFiles opened, RecentFiles& recent, OperatorMessages& messages,
                                const AuthoringSessionOptions& options,
                                std::shared_ptr<PanoramaCache> panoramas)
     : files(std::move(opened), recent),
-      wireframes(files.document(), files.modelPaths()),
+      wireframes(files.document(), files.modelFiles()),
       source(files.project().source, files.basePath(), files.site(), feedOptions(options),
              std::move(panoramas)),
       calibration(files.document(), source, wireframes, options.captureWindowSec,
                   initialThetaVW0Deg(files)),
       assistant(files.document(), source, wireframes, calibration),
       landmarks(files.document(), source, calibration),
-      verification(files.document(), source) {}
+      verification(files.document(), source),
+      setup(files, source, wireframes, calibration, landmarks, assistant, verification, messages) {}
 
 AuthoringSession::AuthoringSession(const AuthoringSessionOptions& options)
     : options_(options),
@@ -64,7 +65,8 @@ Status AuthoringSession::open(const std::string& path) {
   }
   offer_.reset();
   parts_.reset();  // the old source stops before the new one starts
-  parts_ = std::make_unique<Parts>(std::move(opened), recent_, options_, panoramas_);
+  parts_ = std::make_unique<Parts>(std::move(opened), recent_, messages_, options_, panoramas_);
+  ++openCount_;
   if (!files().recoveryProblem().empty())
     messages_.report("recovery file: " + files().recoveryProblem());
   for (const std::string& problem : wireframes().problems()) messages_.report(problem);
@@ -83,6 +85,7 @@ std::string AuthoringSession::title() const {
 void AuthoringSession::update(double nowSec) {
   if (!isOpen()) return;
   if (const std::optional<FeedStep> step = source().takeNewest()) verification().onFrame(*step);
+  setup().sync();
   for (const std::string& w : source().takeWarnings()) messages_.report("warning: " + w);
   verification().poll();
   messages_.check(files().autosave(nowSec, options_.autosaveIntervalSec), "autosave failed");
@@ -93,6 +96,7 @@ bool AuthoringSession::waitForFrame(double nowSec) {
   const std::optional<FeedStep> step = source().waitNewest();
   if (!step) return false;
   verification().onFrame(*step);
+  setup().sync();
   verification().poll();
   messages_.check(files().autosave(nowSec, options_.autosaveIntervalSec), "autosave failed");
   return true;
@@ -103,11 +107,17 @@ bool AuthoringSession::trySave() {
 }
 
 void AuthoringSession::undo() {
-  if (isOpen()) files().document().undo();
+  if (!isOpen()) return;
+  setup().cancelCameraChange();
+  files().document().undo();
+  setup().sync();  // an undone camera, panorama or model: the source and the drawing follow
 }
 
 void AuthoringSession::redo() {
-  if (isOpen()) files().document().redo();
+  if (!isOpen()) return;
+  setup().cancelCameraChange();
+  files().document().redo();
+  setup().sync();
 }
 
 void AuthoringSession::setSource(const SourceSettings& settings) {
@@ -136,6 +146,7 @@ void AuthoringSession::restoreRecovery() {
   if (!isOpen() || !files().recovery()) return;
   files().restoreRecovery();
   calibration().takeThetaVW0FromSite();
+  setup().sync();
 }
 
 }  // namespace vantage

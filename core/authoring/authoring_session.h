@@ -9,6 +9,8 @@
 //   assistant()    AssistantObservations: correspondences and the fit of the mounting
 //   landmarks()    LandmarkEditor: paper 3.2-3.3, landmarks mode, edits, suggestions, coverage
 //   verification() VerificationRun: the runtime's compensator on the shown frames
+//   setup()        SiteSetup: the Site panel's edits (camera, simulator, matcher, models,
+//                  viewpoint, a bare site's source), keeping source and models in step
 // and, living across opens, the recent files, the messages for the operator and the
 // question before unsaved work is lost (unsavedWork()). open() builds the parts afresh.
 // Actions either succeed or say why (Result, core/authoring/action_result.h); the GUI's
@@ -31,6 +33,7 @@
 #include "core/authoring/operator_messages.h"
 #include "core/authoring/recent_files.h"
 #include "core/authoring/remembered_folders.h"
+#include "core/authoring/site_setup.h"
 #include "core/authoring/site_wireframes.h"
 #include "core/authoring/source_feed.h"
 #include "core/authoring/unsaved_work_guard.h"
@@ -65,6 +68,8 @@ class AuthoringSession {
   // is not opened: it offers a new viewing spot from it instead (newSpotOffer()).
   Status open(const std::string& path);
   bool isOpen() const { return parts_ != nullptr; }
+  // Counts the opens that succeeded: views ask a question once per opened file.
+  uint64_t openCount() const { return openCount_; }
   std::string title() const;  // "demo - site.json * - Vantage"; "Vantage" when none is open
 
   // Takes the newest frame from the source, feeds the verification and writes the recovery
@@ -106,6 +111,8 @@ class AuthoringSession {
   const LandmarkEditor& landmarks() const { return part(&Parts::landmarks); }
   VerificationRun& verification() { return part(&Parts::verification); }
   const VerificationRun& verification() const { return part(&Parts::verification); }
+  SiteSetup& setup() { return part(&Parts::setup); }
+  const SiteSetup& setup() const { return part(&Parts::setup); }
 
   // --- across opens
   UnsavedWorkGuard& unsavedWork() { return guard_; }
@@ -120,8 +127,8 @@ class AuthoringSession {
  private:
   // Everything of one open site, built together (in this order) and dropped together.
   struct Parts {
-    Parts(OpenedFiles opened, RecentFiles& recent, const AuthoringSessionOptions& options,
-          std::shared_ptr<PanoramaCache> panoramas);
+    Parts(OpenedFiles opened, RecentFiles& recent, OperatorMessages& messages,
+          const AuthoringSessionOptions& options, std::shared_ptr<PanoramaCache> panoramas);
     DocumentFiles files;
     SiteWireframes wireframes;
     SourceFeed source;
@@ -129,6 +136,7 @@ class AuthoringSession {
     AssistantObservations assistant;
     LandmarkEditor landmarks;
     VerificationRun verification;
+    SiteSetup setup;
   };
   template <typename T>
   T& part(T Parts::*member) const {
@@ -145,6 +153,7 @@ class AuthoringSession {
   UnsavedWorkGuard guard_;
   std::shared_ptr<PanoramaCache> panoramas_;
   std::unique_ptr<Parts> parts_;
+  uint64_t openCount_ = 0;
 };
 
 }  // namespace vantage

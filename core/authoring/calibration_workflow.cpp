@@ -4,6 +4,7 @@
 
 #include "core/math/direction.h"
 #include "core/util/clock.h"
+#include "core/util/message_text.h"
 
 namespace vantage {
 
@@ -101,6 +102,26 @@ std::optional<double> CalibrationWorkflow::errorVsTruthDeg() const {
   const std::optional<Mat3> truth = feed_.frameTruthR_VW();
   if (!R || !truth) return std::nullopt;
   return rotationAngleDeg(*R, *truth);
+}
+
+}  // namespace vantage
+
+namespace vantage {
+
+std::string CalibrationWorkflow::noModelAdvice(const SourceSettings& source) const {
+  if (!wireframes_.models().empty()) return "";
+  const std::string how =
+      source.kind == SourceKind::kSimulator && !source.simulator.manualHead
+          ? "The simulated head holds theta_VW^0 = " +
+                numberText(source.simulator.initialAzimuthDeg) + " deg for the first " +
+                numberText(source.simulator.holdSec) + " s: press Space during the hold."
+          : "Point the camera along a direction whose azimuth you know, type it as theta_VW^0 "
+            "and press Space.";
+  return "No wireframe model: nothing on the image to align to. " + how +
+         " Then tune theta_SV with the assistant's landmark clicks (P pauses; Shift+click the "
+         "same point in several views, Fit). Or trace a model first (vantage-trace on the "
+         "panorama, docs/tracing-models.md) and add it in the Site panel (S, or View > Site "
+         "panel).";
 }
 
 }  // namespace vantage

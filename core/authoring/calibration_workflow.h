@@ -4,9 +4,11 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/authoring/action_result.h"
+#include "core/authoring/project_file.h"
 #include "core/authoring/site_wireframes.h"
 #include "core/authoring/source_feed.h"
 #include "core/sensor/sensor_calibration.h"
@@ -58,6 +60,9 @@ class CalibrationWorkflow {
   std::vector<Polyline2> overlayPolylines() const;
   // The sensor's calibrated orientation at the shown frame, when calibrated and sampled.
   std::optional<Mat3> calibratedR_VW() const;
+  // How to align when the site has no wireframe model, so that nothing on the image shows
+  // R_VW^0 (the calibration panel says it); "" when a model is drawn. `source`: what runs.
+  std::string noModelAdvice(const SourceSettings& source) const;
   // The angle between the calibrated orientation and the source's truth (the simulator).
   std::optional<double> errorVsTruthDeg() const;
 

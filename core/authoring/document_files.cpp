@@ -48,6 +48,16 @@ std::string relativeTo(const std::string& path, const std::string& baseFile) {
   return ec || rel.empty() ? fs::absolute(path).string() : rel.generic_string();
 }
 
+// The project as it would be saved; a project that cannot be written (a non-finite number)
+// differs from any file.
+std::string projectText(const Project& project) {
+  try {
+    return serializeProject(project);
+  } catch (const ProjectFileError& e) {
+    return std::string("unsavable: ") + e.what();
+  }
+}
+
 // Runs a file operation; its typed error becomes the reason.
 template <typename F>
 Status attempt(F&& f) {
@@ -74,7 +84,21 @@ OpenedFiles DocumentFiles::read(const std::string& path) {
   }
   f.siteStamp = fileStampOf(f.sitePath);
   f.site = loadSite(f.sitePath);
+  if (f.projectPath.empty()) f.project.source = bareSiteSource(f.site);
   return f;
+}
+
+SourceSettings bareSiteSource(const Site& site) {
+  SourceSettings source;
+  source.simulator.panorama.clear();  // never the demo's panorama without saying so
+  if (!site.authoredWith) return source;
+  if (site.authoredWith->kind == AuthoredWith::Kind::kRecording) {
+    source.kind = SourceKind::kRecording;
+    source.recordingPath = site.authoredWith->path;
+  } else {
+    source.simulator.panorama = site.authoredWith->path;
+  }
+  return source;
 }
 
 DocumentFiles::DocumentFiles(OpenedFiles files, RecentFiles& recent)
@@ -84,20 +108,23 @@ DocumentFiles::DocumentFiles(OpenedFiles files, RecentFiles& recent)
       sitePath_(std::move(files.sitePath)),
       siteStamp_(files.siteStamp),
       document_(std::move(files.site)) {
+  if (!projectPath_.empty()) savedProjectText_ = projectText(project_);
   autosavedRevision_ = document_.revision();
   recovery_ = findRecovery(sitePath_, &recoveryProblem_);
   recent_.add(basePath());
 }
 
-std::vector<std::string> DocumentFiles::modelPaths() const {
-  std::vector<std::string> paths;
-  if (!projectPath_.empty()) {
-    for (const std::string& m : project_.modelPaths)
-      paths.push_back(resolveProjectPath(projectPath_, m));
-  }
+std::vector<PlacedModelFile> DocumentFiles::modelFiles() const {
+  std::vector<PlacedModelFile> files;
+  for (const ProjectModel& m : project_.models)
+    files.push_back({resolveProjectPath(basePath(), m.path), m.placement});
   for (const ModelRef& m : site().models)
-    paths.push_back((fs::path(sitePath_).parent_path() / m.path).string());
-  return paths;
+    files.push_back({(fs::path(sitePath_).parent_path() / m.path).string(), {}});
+  return files;
+}
+
+bool DocumentFiles::projectChanged() const {
+  return !projectPath_.empty() && projectText(project_) != savedProjectText_;
 }
 
 std::string DocumentFiles::title() const {
@@ -120,11 +147,11 @@ Status DocumentFiles::save() {
           "the other change");
     saveSite(site(), sitePath_);
     siteStamp_ = fileStampOf(sitePath_);
-    if (!projectPath_.empty() && projectChanged_) saveProject(project_, projectPath_);
+    if (projectChanged()) saveProject(project_, projectPath_);
   });
   if (!written) return written;
   document_.markSaved();
-  projectChanged_ = false;
+  if (!projectPath_.empty()) savedProjectText_ = projectText(project_);
   discardRecovery(sitePath_);
   recoveryWritten_ = false;
   autosavedRevision_ = document_.revision();
@@ -145,11 +172,11 @@ Status DocumentFiles::saveSiteAs(const std::string& sitePath) {
     project_.sitePath = relativeTo(absolute, projectPath_);
     const Status project = attempt([&] { saveProject(project_, projectPath_); });
     if (!project) return project;
+    savedProjectText_ = projectText(project_);
   } else {
     recent_.add(absolute);
   }
   document_.markSaved();
-  projectChanged_ = false;
   if (recoveryWritten_) discardRecovery(old);
   recoveryWritten_ = false;
   return Done{};
@@ -176,7 +203,6 @@ Status DocumentFiles::exportSite(const std::string& path) const {
 
 void DocumentFiles::setSourceSettings(const SourceSettings& settings) {
   project_.source = settings;
-  projectChanged_ = !projectPath_.empty();
 }
 
 void DocumentFiles::restoreRecovery() {

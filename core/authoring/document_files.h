@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/authoring/action_result.h"
+#include "core/authoring/model_placement.h"
 #include "core/authoring/project_file.h"
 #include "core/authoring/recent_files.h"
 #include "core/authoring/recovery_file.h"
@@ -18,12 +19,18 @@ namespace vantage {
 
 // What open() reads before anything of the session changes.
 struct OpenedFiles {
-  Project project;          // a bare site gets one named after it, on the default simulator
+  // A bare site gets one named after it, on the source the site records it was authored on
+  // (Site::authoredWith), else on the simulator with no panorama (the tool asks for one).
+  Project project;
   std::string projectPath;  // absolute; "" for a bare site
   std::string sitePath;     // absolute
   Site site;
   std::optional<FileStamp> siteStamp;  // the site file's version that was read
 };
+
+// The source a bare site is run on: what it records it was authored on, else the simulator
+// with no panorama named (its source then says so and the tool asks for one).
+SourceSettings bareSiteSource(const Site& site);
 
 class DocumentFiles {
  public:
@@ -40,16 +47,26 @@ class DocumentFiles {
   const std::string& sitePath() const { return sitePath_; }
   // What the project's relative paths (source, models) resolve against.
   const std::string& basePath() const { return projectPath_.empty() ? sitePath_ : projectPath_; }
-  // The wireframe model files: the project's and the site's.
-  std::vector<std::string> modelPaths() const;
+  // The wireframe model files to draw: the project's (placed as it says) and the site's.
+  std::vector<PlacedModelFile> modelFiles() const;
+  // A bare site: no project file, so source settings and models are not saved (the source
+  // the operator chooses is recorded in the site, Site::authoredWith).
+  bool bare() const { return projectPath_.empty(); }
+  // Runs a command made on the project (core/authoring/project_commands.h) on the
+  // document's undo stack: the only way the project's source and models change besides
+  // setSourceSettings.
+  template <typename Make>
+  void executeOnProject(Make&& make) {
+    document_.execute(make(project_));
+  }
   SiteDocument& document() { return document_; }
   const SiteDocument& document() const { return document_; }
   const Site& site() const { return document_.site(); }
   // The site or the project's settings differ from the files.
-  bool dirty() const { return document_.dirty() || projectChanged_; }
+  bool dirty() const { return document_.dirty() || projectChanged(); }
   std::string title() const;  // "demo - site.json * - Vantage"
 
-  // Writes the site atomically (and the project when its source settings changed).
+  // Writes the site atomically (and the project when it differs from its file).
   Status save();
   // Saves the site under a new path; an open project is pointed at it and saved too.
   Status saveSiteAs(const std::string& sitePath);
@@ -78,8 +95,11 @@ class DocumentFiles {
   RecentFiles& recent_;
   Project project_;
   std::string projectPath_, sitePath_;
+  // The project differs from what was read or saved (always false for a bare site).
+  bool projectChanged() const;
+
   std::optional<FileStamp> siteStamp_;  // the version on disk this document was read or saved as
-  bool projectChanged_ = false;
+  std::string savedProjectText_;        // serializeProject of the project as read or saved
   SiteDocument document_;
   std::optional<RecoveredWork> recovery_;
   std::string recoveryProblem_;

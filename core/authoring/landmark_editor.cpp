@@ -151,6 +151,35 @@ Result<Landmark> LandmarkEditor::recaptured(int id, const Vec2& deltaPx) const {
   return lm;
 }
 
+Result<LandmarkEditor::Recaptured> LandmarkEditor::recaptureAll(const CameraIntrinsics& camera,
+                                                                const SiteMatcher& matcher) const {
+  if (!feed_.hasFrame()) return Failure{"no frame yet"};
+  const std::optional<Mat3> R_VW = calibration_.calibratedR_VW();
+  if (!R_VW)
+    return Failure{document_.site().calibrationInfo.calibrated
+                       ? "no sensor sample at the shown frame"
+                       : "the site is not calibrated: landmarks are captured at the calibrated "
+                         "orientation"};
+  const PinholeCamera pinhole(camera);
+  const CaptureOptions o = captureOptionsOf(matcher);
+  const cv::Mat grey = greyFrame();
+  Recaptured out;
+  for (const Landmark& old : document_.site().landmarks) {
+    std::string why;
+    std::optional<Landmark> lm = captureLandmark(grey, pinhole, *R_VW, old.directionC0, o, &why);
+    if (!lm) {
+      out.missed.emplace_back(old.id, why.empty() ? "not in view" : why);
+      continue;
+    }
+    lm->id = old.id;
+    lm->label = old.label;
+    lm->enabled = old.enabled;
+    lm->captureTNs = feed_.frameTNs();
+    out.landmarks.push_back(std::move(*lm));
+  }
+  return out;
+}
+
 Status LandmarkEditor::recapture(int id) {
   Result<Landmark> lm = recaptured(id, Vec2::Zero());
   if (!lm) return Failure{lm.why()};

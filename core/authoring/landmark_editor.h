@@ -67,6 +67,16 @@ class LandmarkEditor {
   void setEnabled(int id, bool enabled);
   // Captures the template again from the shown frame where the landmark is seen now.
   Status recapture(int id);
+  // Every landmark captured again from the shown frame at the calibrated orientation,
+  // through `camera` with `matcher`'s template size (what a change of either needs; the
+  // frame must be that camera's). Directions, ids, labels and enabled stay; a landmark
+  // that cannot be captured in this frame (out of view, at the border) is in `missed` with
+  // the reason. Fails when there is no frame or no calibrated orientation.
+  struct Recaptured {
+    std::vector<Landmark> landmarks;
+    std::vector<std::pair<int, std::string>> missed;  // id, why
+  };
+  Result<Recaptured> recaptureAll(const CameraIntrinsics& camera, const SiteMatcher& matcher) const;
   // Moves the landmark by deltaPx in the shown frame and recaptures it there; consecutive
   // nudges of one landmark are one undo step.
   Status nudge(int id, const Vec2& deltaPx);

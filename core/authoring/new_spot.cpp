@@ -33,13 +33,6 @@ std::string absolute(const std::string& path) {
   return p.string();
 }
 
-// A path as the project stores it: relative to the project's folder when inside it.
-std::string forProject(const std::string& path, const std::string& folder) {
-  const fs::path rel = fs::path(absolute(path)).lexically_relative(absolute(folder));
-  if (rel.empty() || *rel.begin() == "..") return absolute(path);
-  return rel.generic_string();
-}
-
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -171,17 +164,7 @@ void checkModels(const NewSpot& spot, std::vector<SpotProblem>& problems) {
       fail("no file chosen");
       continue;
     }
-    const std::string ext = lower(fs::path(m).extension().string());
-    if (ext != ".gltf" && ext != ".glb") {
-      fail(m + ": not a glTF model (.gltf or .glb)");
-      continue;
-    }
-    try {
-      const Wireframe w = loadWireframe(absolute(m));
-      if (w.segments.empty()) fail(m + ": has no lines or edges to draw");
-    } catch (const std::exception& e) {
-      fail(e.what());
-    }
+    if (std::string problem = modelFileProblem(absolute(m)); !problem.empty()) fail(problem);
   }
 }
 
@@ -196,6 +179,18 @@ Status attempt(F&& f) {
 }
 
 }  // namespace
+
+std::string modelFileProblem(const std::string& path) {
+  const std::string ext = lower(fs::path(path).extension().string());
+  if (ext != ".gltf" && ext != ".glb") return path + ": not a glTF model (.gltf or .glb)";
+  try {
+    const Wireframe w = loadWireframe(path);
+    if (w.segments.empty()) return path + ": has no lines or edges to draw";
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
 
 NewSpot defaultNewSpot() {
   NewSpot spot;
@@ -260,12 +255,15 @@ Result<SpotFiles> writeNewSpot(const NewSpot& spot, bool replaceExisting) {
   Project project;
   project.name = site.name;
   project.sitePath = kSpotSiteFile;
-  for (const std::string& m : spot.modelPaths) project.modelPaths.push_back(forProject(m, folder));
+  for (const std::string& m : spot.modelPaths)
+    project.models.push_back({pathForProject(absolute(m), files.projectPath), {}});
   project.source = spot.source;
   if (spot.source.kind == SourceKind::kSimulator)
-    project.source.simulator.panorama = forProject(spot.source.simulator.panorama, folder);
+    project.source.simulator.panorama =
+        pathForProject(absolute(spot.source.simulator.panorama), files.projectPath);
   if (spot.source.kind == SourceKind::kRecording)
-    project.source.recordingPath = forProject(spot.source.recordingPath, folder);
+    project.source.recordingPath =
+        pathForProject(absolute(spot.source.recordingPath), files.projectPath);
 
   if (const Status made = attempt([&] { fs::create_directories(folder); }); !made)
     return Failure{"cannot create the folder " + folder + ": " + made.why()};

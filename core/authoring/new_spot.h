@@ -64,6 +64,10 @@ struct SpotProblem {
 // recording, the camera file, the models); empty when it can be written.
 std::vector<SpotProblem> checkNewSpot(const NewSpot& spot);
 
+// What is wrong with a wireframe model file ("" when it can be drawn): not .gltf/.glb, does
+// not load, has nothing to draw. Reads the file.
+std::string modelFileProblem(const std::string& path);
+
 // The camera the spot gets, or why there is none (the camera's problems of checkNewSpot).
 Result<CameraIntrinsics> spotCameraOf(const NewSpot& spot);
 

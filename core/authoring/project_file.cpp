@@ -262,6 +262,55 @@ void readSource(Reader& r, const json& doc, SourceSettings& source) {
   readLive(r, *s, source.live);
 }
 
+// A model with its placement: {"path", "units", "up_axis", "position_m", "azimuth_deg",
+// "pitch_deg", "roll_deg"}, all but the path optional.
+bool readModel(Reader& r, const json& m, const std::string& ptr, ProjectModel& model) {
+  const size_t before = r.problems().size();
+  r.text(m, ptr, "path", true, false, model.path);
+  ModelPlacement& p = model.placement;
+  if (const json* v = r.member(m, ptr, "units", false)) {
+    std::optional<LengthUnit> unit;
+    if (v->is_string()) unit = lengthUnitNamed(v->get<std::string>());
+    if (!unit) {
+      std::string known;
+      for (const std::string& n : lengthUnitNames())
+        known += (known.empty() ? "\"" : ", \"") + n + "\"";
+      r.fail(ptr + "/units", "expected one of " + known + ", got " +
+                                 (v->is_string() ? inQuotes(v->get<std::string>())
+                                                 : std::string(jsonTypeName(*v))));
+    } else {
+      p.units = *unit;
+    }
+  }
+  if (const json* v = r.member(m, ptr, "up_axis", false)) {
+    std::optional<UpAxis> up;
+    if (v->is_string()) up = upAxisNamed(v->get<std::string>());
+    if (!up)
+      r.fail(ptr + "/up_axis",
+             "expected \"y\" or \"z\", got " + (v->is_string() ? inQuotes(v->get<std::string>())
+                                                               : std::string(jsonTypeName(*v))));
+    else
+      p.up = *up;
+  }
+  if (const json* v = r.member(m, ptr, "position_m", false)) {
+    if (!v->is_array() || v->size() != 3) {
+      r.fail(ptr + "/position_m", "expected [x, y, z] in metres");
+    } else {
+      for (size_t k = 0; k < 3; ++k) {
+        const json& c = (*v)[k];
+        if (!c.is_number() || !std::isfinite(c.get<double>()))
+          r.fail(ptr + "/position_m/" + std::to_string(k), "expected a finite number");
+        else
+          p.positionM[static_cast<Eigen::Index>(k)] = c.get<double>();
+      }
+    }
+  }
+  r.number(m, ptr, "azimuth_deg", false, p.azimuthDeg);
+  r.number(m, ptr, "pitch_deg", false, p.pitchDeg);
+  r.number(m, ptr, "roll_deg", false, p.rollDeg);
+  return r.problems().size() == before;
+}
+
 Project readDocument(Reader& r, const json& doc) {
   Project project;
   if (!doc.is_object()) {
@@ -297,12 +346,16 @@ Project readDocument(Reader& r, const json& doc) {
       for (size_t i = 0; i < models->size(); ++i) {
         const json& m = (*models)[i];
         const std::string ptr = "/models/" + std::to_string(i);
-        if (!m.is_string()) {
-          r.fail(ptr, std::string("expected a path string, got ") + jsonTypeName(m));
-        } else if (m.get_ref<const std::string&>().empty()) {
-          r.fail(ptr, "expected a path, got an empty string");
+        if (m.is_string()) {
+          if (m.get_ref<const std::string&>().empty())
+            r.fail(ptr, "expected a path, got an empty string");
+          else
+            project.models.push_back({m.get<std::string>(), {}});
+        } else if (m.is_object()) {
+          ProjectModel model;
+          if (readModel(r, m, ptr, model)) project.models.push_back(model);
         } else {
-          project.modelPaths.push_back(m.get<std::string>());
+          r.fail(ptr, std::string("expected a path string or an object, got ") + jsonTypeName(m));
         }
       }
     }
@@ -365,7 +418,25 @@ std::string serializeProject(const Project& project) {
   doc["version"] = kProjectFormatVersion;
   doc["name"] = project.name;
   doc["site"] = project.sitePath;
-  doc["models"] = project.modelPaths;
+  ojson models = ojson::array();
+  for (const ProjectModel& m : project.models) {
+    // A model as it is in its file stays a plain path (as older projects wrote it).
+    if (m.placement.isIdentity()) {
+      models.push_back(m.path);
+      continue;
+    }
+    const ModelPlacement& p = m.placement;
+    ojson o = ojson::object();
+    o["path"] = m.path;
+    o["units"] = lengthUnitName(p.units);
+    o["up_axis"] = upAxisName(p.up);
+    o["position_m"] = ojson::array({p.positionM.x(), p.positionM.y(), p.positionM.z()});
+    o["azimuth_deg"] = p.azimuthDeg;
+    o["pitch_deg"] = p.pitchDeg;
+    o["roll_deg"] = p.rollDeg;
+    models.push_back(o);
+  }
+  doc["models"] = models;
   ojson source = ojson::object();
   source["kind"] = kindName(project.source.kind);
   // Every kind's settings are kept, so switching kinds in the tool loses nothing.
@@ -416,6 +487,28 @@ std::string resolveProjectPath(const std::string& projectPath, const std::string
   if (rel.is_absolute()) return rel.lexically_normal().string();
   const fs::path folder = fs::absolute(fs::path(projectPath)).parent_path();
   return (folder / rel).lexically_normal().string();
+}
+
+std::string pathForProject(const std::string& path, const std::string& projectPath) {
+  std::error_code ec;
+  const fs::path a = fs::absolute(fs::path(path), ec).lexically_normal();
+  const fs::path folder = fs::absolute(fs::path(projectPath), ec).parent_path().lexically_normal();
+  const fs::path rel = a.lexically_relative(folder);
+  if (rel.empty() || *rel.begin() == "..") return a.string();
+  return rel.generic_string();
+}
+
+bool sameSettings(const SimulatorSettings& a, const SimulatorSettings& b) {
+  return a.panorama == b.panorama && a.sensorProfile == b.sensorProfile && a.seed == b.seed &&
+         a.durationSec == b.durationSec && a.fps == b.fps &&
+         a.initialAzimuthDeg == b.initialAzimuthDeg && a.holdSec == b.holdSec &&
+         a.manualHead == b.manualHead && a.tiltErrorDeg == b.tiltErrorDeg;
+}
+
+bool sameSettings(const SourceSettings& a, const SourceSettings& b) {
+  return a.kind == b.kind && sameSettings(a.simulator, b.simulator) &&
+         a.recordingPath == b.recordingPath && a.live.camera == b.live.camera &&
+         a.live.udpPort == b.live.udpPort && a.live.bindAddress == b.live.bindAddress;
 }
 
 std::string findPanorama(const std::string& name, const std::string& projectPath) {

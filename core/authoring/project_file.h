@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/authoring/model_placement.h"
 #include "core/io/live_source.h"
 
 namespace vantage {
@@ -40,10 +41,23 @@ struct SourceSettings {
   LiveSourceOptions live;     // kLive (intrinsics come from the site)
 };
 
+// The settings a project stores are the same (every kind's, as saved).
+bool sameSettings(const SimulatorSettings& a, const SimulatorSettings& b);
+bool sameSettings(const SourceSettings& a, const SourceSettings& b);
+
+// A wireframe model the project draws: a glTF file and where it sits in W.
+struct ProjectModel {
+  std::string path;  // relative to the project folder, or absolute
+  ModelPlacement placement;
+  bool operator==(const ProjectModel& o) const {
+    return path == o.path && placement == o.placement;
+  }
+};
+
 struct Project {
   std::string name;
-  std::string sitePath = "site.json";   // relative to the project folder
-  std::vector<std::string> modelPaths;  // glTF files, relative to the project folder
+  std::string sitePath = "site.json";  // relative to the project folder
+  std::vector<ProjectModel> models;
   SourceSettings source;
 };
 
@@ -62,6 +76,9 @@ std::string serializeProject(const Project& project);
 
 // Absolute path of `relative` against the folder of `projectPath`.
 std::string resolveProjectPath(const std::string& projectPath, const std::string& relative);
+// A path as a project (or a bare site) at `projectPath` stores it: relative to its folder
+// when it lies inside that folder, else absolute.
+std::string pathForProject(const std::string& path, const std::string& projectPath);
 
 // A panorama named in simulator settings: an absolute or project-relative path when it
 // exists, else the file name looked up in $VANTAGE_DATA_DIR, then in the data folder the

@@ -11,14 +11,42 @@
 namespace vantage {
 
 SiteWireframes::SiteWireframes(const SiteDocument& document,
-                               const std::vector<std::string>& modelPaths)
+                               const std::vector<PlacedModelFile>& files)
     : document_(document) {
-  for (const std::string& p : modelPaths) {
-    try {
-      models_.push_back(loadWireframe(p));
-    } catch (const std::exception& e) {
-      problems_.push_back(e.what());
+  setModels(files);
+}
+
+const Wireframe* SiteWireframes::fileModel(size_t i) const {
+  return i < fileModels_.size() ? fileModels_[i].get() : nullptr;
+}
+
+std::string SiteWireframes::fileProblem(size_t i) const {
+  return i < fileProblems_.size() ? fileProblems_[i] : std::string();
+}
+
+void SiteWireframes::setModels(const std::vector<PlacedModelFile>& files) {
+  files_ = files;
+  models_.clear();
+  problems_.clear();
+  vertices_.clear();
+  fileModels_.clear();
+  fileProblems_.clear();
+  for (const PlacedModelFile& f : files_) {
+    // A file that failed is tried again: the operator may have fixed it since.
+    if (!loaded_.count(f.path)) {
+      try {
+        loaded_[f.path] = std::make_shared<const Wireframe>(loadWireframe(f.path));
+      } catch (const std::exception& e) {
+        problems_.push_back(e.what());
+        fileProblems_.push_back(e.what());
+        fileModels_.push_back(nullptr);
+        continue;
+      }
     }
+    const auto it = loaded_.find(f.path);
+    fileModels_.push_back(it->second);
+    fileProblems_.emplace_back();
+    models_.push_back(placeWireframe(*it->second, f.placement));
   }
   // Segment ends closer than kSameVertexM are one vertex. A grid of cells of that size finds
   // the candidates among the 27 cells around a point, so a model of 100k segments loads in

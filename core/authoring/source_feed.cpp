@@ -93,6 +93,7 @@ void SourceFeed::restart(const SourceSettings& settings, const Site& site) {
   runner_.reset();
   settings_ = settings;
   frame_ = RunnerFrame{};
+  seekingTo_.reset();
   history_.clear();
   historyView_.clear();
   start(site);
@@ -107,10 +108,20 @@ void SourceFeed::switchHead(bool manual, const Site& site, const Mat3& startR_VW
     const EulerZXY e = toEuler(startR_VW);
     manualHead_ = std::make_shared<ManualHeadPose>(HeadPose{e.rollDeg, e.pitchDeg, e.azimuthDeg});
   }
-  const int64_t frame = std::max<int64_t>(0, frameIndex());
+  restartAtFrame(s, site);
+}
+
+void SourceFeed::restartAtFrame(const SourceSettings& settings, const Site& site) {
+  // The frame shown, or the one the last restart went to when none is shown since (two
+  // changes in a row).
+  const std::optional<int64_t> frame =
+      hasFrame() ? std::optional<int64_t>(std::max<int64_t>(0, frameIndex())) : seekingTo_;
   const bool wasPaused = paused();
-  restart(s, site);
-  if (frame > 0) runner_->seek(frame);
+  restart(settings, site);
+  if (frame) {
+    runner_->seek(*frame);  // paused, the frame sought is shown
+    seekingTo_ = frame;
+  }
   if (wasPaused) runner_->pause();
 }
 
@@ -131,6 +142,7 @@ std::optional<FeedStep> SourceFeed::accept(RunnerFrame f) {
   step.newSamples = std::move(f.sensor);
   f.sensor.clear();
   frame_ = std::move(f);
+  seekingTo_.reset();
   return step;
 }
 

@@ -52,6 +52,11 @@ class SourceFeed {
 
   // Restarts with new settings (the shown frame and the sensor history start again).
   void restart(const SourceSettings& settings, const Site& site);
+  // The same, going on at the shown frame's index with playback paused or playing as now
+  // (the same moment seen through another camera, panorama or sensor).
+  void restartAtFrame(const SourceSettings& settings, const Site& site);
+  // The camera the source runs with (the site's when it was started).
+  const CameraIntrinsics& camera() const { return camera_; }
   // Switches the simulated head between scripted and manual, keeping the frame and the
   // paused state; a manual head starts at startR_VW (where the head is now).
   void switchHead(bool manual, const Site& site, const Mat3& startR_VW);
@@ -119,6 +124,7 @@ class SourceFeed {
   std::shared_ptr<WarningSlot> warnings_;  // written by the worker when it opens the source
   std::unique_ptr<SourceRunner> runner_;
   RunnerFrame frame_;
+  std::optional<int64_t> seekingTo_;  // restartAtFrame's frame until one is shown
   std::deque<SensorSample> history_;
   std::vector<SensorSample> historyView_;  // history_ as a vector for lookups
   int64_t samplesReceived_ = 0;

@@ -329,6 +329,36 @@ std::unique_ptr<SiteCommand> setModels(std::vector<ModelRef> models) {
       std::move(models));
 }
 
+std::unique_ptr<SiteCommand> setViewpoint(const Vec3& viewpointW) {
+  class SetViewpoint : public ChangeCommand<Vec3> {
+   public:
+    using ChangeCommand<Vec3>::ChangeCommand;
+    bool absorb(const SiteCommand& next) override {
+      const auto* n = dynamic_cast<const SetViewpoint*>(&next);
+      if (!n) return false;
+      value_ = n->value_;  // keep old_: undo returns to before the whole run
+      description_ = n->description_;
+      return true;
+    }
+  };
+  char text[128];
+  std::snprintf(text, sizeof text, "Move the viewpoint to (%.3f, %.3f, %.3f) m", viewpointW.x(),
+                viewpointW.y(), viewpointW.z());
+  return std::make_unique<SetViewpoint>(
+      text, [](Site& s) -> Vec3& { return s.viewpointW; }, viewpointW);
+}
+
+std::unique_ptr<SiteCommand> setAuthoredWith(std::optional<AuthoredWith> authoredWith) {
+  std::string what = "Forget the source the site was authored on";
+  if (authoredWith)
+    what = std::string("Record the site's ") +
+           (authoredWith->kind == AuthoredWith::Kind::kRecording ? "recording " : "panorama ") +
+           authoredWith->path;
+  return std::make_unique<ChangeCommand<std::optional<AuthoredWith>>>(
+      what, [](Site& s) -> std::optional<AuthoredWith>& { return s.authoredWith; },
+      std::move(authoredWith));
+}
+
 std::unique_ptr<SiteCommand> replaceSite(Site site, std::string description) {
   return std::make_unique<ChangeCommand<Site>>(
       std::move(description), [](Site& s) -> Site& { return s; }, std::move(site));

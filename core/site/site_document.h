@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -101,6 +102,10 @@ std::unique_ptr<SiteCommand> setMatcher(const SiteMatcher& matcher);
 std::unique_ptr<SiteCommand> setSiteInfo(std::string name, std::string notes);
 std::unique_ptr<SiteCommand> setCamera(const CameraIntrinsics& camera);
 std::unique_ptr<SiteCommand> setModels(std::vector<ModelRef> models);
+// The viewpoint in W, metres; consecutive calls merge into one step (a drag, typed digits).
+std::unique_ptr<SiteCommand> setViewpoint(const Vec3& viewpointW);
+// The source the site was authored on (what the tool opens a bare site on); nullopt: none.
+std::unique_ptr<SiteCommand> setAuthoredWith(std::optional<AuthoredWith> authoredWith);
 // Replaces the whole site, e.g. with the unsaved work found in a recovery file.
 std::unique_ptr<SiteCommand> replaceSite(Site site, std::string description);
 

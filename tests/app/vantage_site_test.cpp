@@ -124,6 +124,35 @@ TEST_F(VantageSiteTest, CalibrateAndAutoLandmarksGiveASiteTheRuntimeTracks) {
   EXPECT_LT(worstDeg, 0.25);
 }
 
+// `new` records the recording or the panorama the site is authored on (relative to the
+// site's folder), for the tool to open the bare site on it.
+TEST_F(VantageSiteTest, NewRecordsTheSourceTheSiteIsAuthoredOn) {
+  const std::string fromRecording = (dir_ / "from-rec.site.json").string();
+  CliRun r = run("new --out " + fromRecording + " --camera-from " + rec());
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const Site a = loadSite(fromRecording);
+  ASSERT_TRUE(a.authoredWith);
+  EXPECT_EQ(a.authoredWith->kind, AuthoredWith::Kind::kRecording);
+  EXPECT_EQ(a.authoredWith->path, "rec");
+
+  const std::string panorama = std::string(VANTAGE_DATA_DIR) + "/city.exr";
+  const std::string fromPanorama = (dir_ / "from-pano.site.json").string();
+  r = run("new --out " + fromPanorama + " --panorama " + panorama);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const Site b = loadSite(fromPanorama);
+  ASSERT_TRUE(b.authoredWith);
+  EXPECT_EQ(b.authoredWith->kind, AuthoredWith::Kind::kPanorama);
+  EXPECT_EQ(b.authoredWith->path, fs::path(panorama).lexically_normal().string());  // outside
+
+  r = run("new --out " + (dir_ / "two.site.json").string() + " --panorama " + panorama +
+          " --camera-from " + rec());
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("two sources"), std::string::npos) << r.output;
+  r = run("new --out " + (dir_ / "bad.site.json").string() + " --panorama " + fromPanorama);
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "bad.site.json"));
+}
+
 TEST_F(VantageSiteTest, BadInputGivesClearErrors) {
   const std::string site = (dir_ / "errors.site.json").string();
   ASSERT_EQ(run("new --out " + site).exitCode, 0);

@@ -99,6 +99,8 @@ vantage_add_test(core/authoring project_source authoring/project_source_test.cpp
 vantage_add_test(core/authoring site_wireframes authoring/site_wireframes_test.cpp)
 vantage_add_test(core/authoring new_spot authoring/new_spot_test.cpp)
 vantage_add_test(core/authoring remembered_folders authoring/remembered_folders_test.cpp)
+vantage_add_test(core/authoring model_placement authoring/model_placement_test.cpp)
+vantage_add_test(core/authoring site_setup authoring/site_setup_test.cpp)
 
 # Each layer includes only itself and the layers before it; nothing under core/ lies outside
 # a layer folder.

@@ -15,7 +15,7 @@ namespace vantage::test {
 inline std::string copyDemoProject(const TempDir& dir, double holdSec = 60.0) {
   const std::string source = std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/project.json";
   Project project = loadProject(source);
-  for (std::string& m : project.modelPaths) m = resolveProjectPath(source, m);
+  for (ProjectModel& m : project.models) m.path = resolveProjectPath(source, m.path);
   project.source.simulator.tiltErrorDeg = 0.0;
   project.source.simulator.holdSec = holdSec;
   project.source.simulator.panorama = findPanorama(project.source.simulator.panorama, source);

@@ -20,6 +20,10 @@
 //   view PNG DIR READY     the screenshot shows DIR's simulator view at the hold (its first
 //                          frame) where READY ("frame x y scale" of --ready-file) puts the
 //                          image: grey-level correlation above 0.9
+//   sitepanel DIR HFOV MODEL PNG READY  what the Site panel saved: DIR's site is the demo's
+//                          with a HFOV deg camera (the demo's vertical one), its project draws
+//                          the demo's model and MODEL; PNG shows the view through the new
+//                          camera (correlation above 0.9, 0.1 above the demo camera's)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +32,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -51,7 +56,7 @@ int fail(const std::string& what) {
 int prepare(const std::string& dir) {
   const std::string demo = std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/project.json";
   Project project = loadProject(demo);
-  for (std::string& m : project.modelPaths) m = resolveProjectPath(demo, m);
+  for (ProjectModel& m : project.models) m.path = resolveProjectPath(demo, m.path);
   project.source.simulator.panorama = findPanorama(project.source.simulator.panorama, demo);
   project.source.simulator.tiltErrorDeg = 0.0;
   project.source.simulator.holdSec = 60.0;
@@ -249,20 +254,24 @@ int newSpot(const std::string& dir, const std::string& name, double hfovDeg,
       fs::path(findPanorama(project.source.simulator.panorama, projectPath)).lexically_normal() !=
           fs::path(panorama).lexically_normal())
     return fail("the source is not the simulator on " + panorama);
-  if (!project.modelPaths.empty() || !site.models.empty())
-    return fail("models where none was chosen");
+  if (!project.models.empty() || !site.models.empty()) return fail("models where none was chosen");
   return 0;
 }
 
-int view(const std::string& png, const std::string& dir, const std::string& readyPath) {
-  const cv::Mat shot = cv::imread(png, cv::IMREAD_GRAYSCALE);
-  if (shot.empty()) return fail("cannot read " + png);
+// The grey-level correlation of the screenshot's image area (where READY puts the image)
+// with a simulator's first frame, and the screenshot's grey stddev there.
+struct ViewMatch {
+  double zncc = 0.0, stddev = 0.0;
+  size_t samples = 0;
+};
+
+std::optional<ViewMatch> matchView(const cv::Mat& shot, const std::string& readyPath,
+                                   Simulator& sim) {
   std::ifstream ready(readyPath);
   double frame = 0, x0 = 0, y0 = 0, scale = 0;
-  if (!(ready >> frame >> x0 >> y0 >> scale) || scale <= 0) return fail("cannot read " + readyPath);
-  Simulator sim = projectSimulator(dir, 1.0);
+  if (!(ready >> frame >> x0 >> y0 >> scale) || scale <= 0) return std::nullopt;
   SourceStep step;
-  if (!sim.next(step)) return fail("the simulator gave no frame");
+  if (!sim.next(step)) return std::nullopt;
   // The frame's pixels where the view draws them, against the rendered frame itself.
   std::vector<double> a, b;
   for (int v = 0; v < step.image.rows; v += 4) {
@@ -274,7 +283,9 @@ int view(const std::string& png, const std::string& dir, const std::string& read
       b.push_back(shot.at<uint8_t>(sy, sx));
     }
   }
-  if (a.size() < 1000) return fail("the image lies outside the screenshot");
+  ViewMatch m;
+  m.samples = a.size();
+  if (a.size() < 1000) return m;
   auto meanOf = [](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x;
@@ -287,14 +298,67 @@ int view(const std::string& png, const std::string& dir, const std::string& read
     saa += (a[i] - ma) * (a[i] - ma);
     sbb += (b[i] - mb) * (b[i] - mb);
   }
-  const double zncc = saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
-  const double stddev = std::sqrt(sbb / static_cast<double>(b.size()));
+  m.zncc = saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+  m.stddev = std::sqrt(sbb / static_cast<double>(b.size()));
+  return m;
+}
+
+int view(const std::string& png, const std::string& dir, const std::string& readyPath) {
+  const cv::Mat shot = cv::imread(png, cv::IMREAD_GRAYSCALE);
+  if (shot.empty()) return fail("cannot read " + png);
+  Simulator sim = projectSimulator(dir, 1.0);
+  const std::optional<ViewMatch> m = matchView(shot, readyPath, sim);
+  if (!m) return fail("cannot read " + readyPath + " or no simulated frame");
+  if (m->samples < 1000) return fail("the image lies outside the screenshot");
   std::printf(
       "%s: the view's %zu samples against the simulator's frame: correlation %.3f, grey "
       "stddev %.1f\n",
-      png.c_str(), a.size(), zncc, stddev);
-  if (stddev < 10) return fail("the image view is blank");
-  if (zncc < 0.9) return fail("the image view does not show the spot's panorama view");
+      png.c_str(), m->samples, m->zncc, m->stddev);
+  if (m->stddev < 10) return fail("the image view is blank");
+  if (m->zncc < 0.9) return fail("the image view does not show the spot's panorama view");
+  return 0;
+}
+
+// What the Site panel test saved: the demo's site with a camera of HFOV deg (its height's
+// field of view as the demo's), the project with the demo's model and MODEL added; and the
+// screenshot PNG shows the simulator's view through the new camera, much better than
+// through the demo's.
+int sitePanel(const std::string& dir, double hfovDeg, const std::string& model,
+              const std::string& png, const std::string& readyPath) {
+  const std::string projectPath = dir + "/project.json";
+  const Project project = loadProject(projectPath);
+  const std::string sitePath = resolveProjectPath(projectPath, project.sitePath);
+  for (const SiteProblem& p : validateSite(sitePath)) return fail(sitePath + ": " + p.toString());
+  const Site site = loadSite(sitePath);
+  const Site demo = loadSite(std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/site.json");
+  std::printf("%s: camera %dx%d fx %.3f fy %.3f (%.3f x %.3f deg); %zu models:", dir.c_str(),
+              site.camera.width, site.camera.height, site.camera.fx, site.camera.fy,
+              site.camera.hfovDeg(), site.camera.vfovDeg(), project.models.size());
+  for (const ProjectModel& m : project.models) std::printf(" %s", m.path.c_str());
+  std::printf("\n");
+  if (site.camera.width != 640 || site.camera.height != 480 ||
+      std::abs(site.camera.hfovDeg() - hfovDeg) > 1e-9 ||
+      std::abs(site.camera.fy - demo.camera.fy) > 1e-6)
+    return fail("the saved camera is not the demo's with the typed horizontal field of view");
+  if (project.models.size() != 2 ||
+      fs::path(resolveProjectPath(projectPath, project.models[1].path)).lexically_normal() !=
+          fs::path(model).lexically_normal() ||
+      !project.models[1].placement.isIdentity())
+    return fail("the project does not draw the demo's model and " + model);
+
+  const cv::Mat shot = cv::imread(png, cv::IMREAD_GRAYSCALE);
+  if (shot.empty()) return fail("cannot read " + png);
+  Simulator now = projectSimulator(dir, 1.0);
+  SimulatorOptions o = simulatorOptionsFor(project.source.simulator, projectPath, demo);
+  o.durationSec = 1.0;
+  Simulator before(o);
+  const std::optional<ViewMatch> a = matchView(shot, readyPath, now);
+  const std::optional<ViewMatch> b = matchView(shot, readyPath, before);
+  if (!a || !b || a->samples < 1000) return fail("no view to compare in " + png);
+  std::printf("%s: correlation with the view through the new camera %.3f, the demo's %.3f\n",
+              png.c_str(), a->zncc, b->zncc);
+  if (a->zncc < 0.9 || a->zncc < b->zncc + 0.1)
+    return fail("the window does not show the view through the new camera");
   return 0;
 }
 
@@ -313,6 +377,8 @@ int main(int argc, char** argv) {
     if (cmd == "newspot" && argc == 6)
       return newSpot(argv[2], argv[3], std::stod(argv[4]), argv[5]);
     if (cmd == "view" && argc == 5) return view(argv[2], argv[3], argv[4]);
+    if (cmd == "sitepanel" && argc == 7)
+      return sitePanel(argv[2], std::stod(argv[3]), argv[4], argv[5], argv[6]);
     std::fprintf(stderr, "usage: %s prepare DIR | verify DIR THETA_SV | screenshot PNG\n", argv[0]);
     return 2;
   } catch (const std::exception& e) {

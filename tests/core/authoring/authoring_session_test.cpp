@@ -381,7 +381,10 @@ TEST(AuthoringSession, AnOversizedProjectIsReportedAsAProject) {
   EXPECT_EQ(opened.why().find("site file"), std::string::npos) << opened.why();
 }
 
-TEST(AuthoringSession, OpensABareSiteFileOnTheDefaultSimulator) {
+// A site file that records no source runs on nothing (never the demo's panorama unsaid):
+// the source says why and the session asks for one (core/authoring/site_setup_test.cpp
+// answers it).
+TEST(AuthoringSession, OpensABareSiteFileThatRecordsNoSourceOnNothing) {
   TempDir dir;
   test::useStateDir(dir);
   test::copyDemoProject(dir);
@@ -390,8 +393,11 @@ TEST(AuthoringSession, OpensABareSiteFileOnTheDefaultSimulator) {
   ASSERT_TRUE(s.open((dir / "site.json").string()));
   EXPECT_TRUE(s.files().projectPath().empty());
   EXPECT_EQ(s.files().project().source.kind, SourceKind::kSimulator);
-  stepTo(s, 0);
-  EXPECT_EQ(s.source().frameImage().cols, s.site().camera.width);
+  EXPECT_EQ(s.files().project().source.simulator.panorama, "");
+  EXPECT_TRUE(s.setup().needsSource());
+  s.source().stepOne();
+  EXPECT_FALSE(s.waitForFrame(0.0));
+  EXPECT_EQ(s.source().error(), "no panorama named (an empty file name)");
   const Status missing = s.open((dir / "missing.json").string());  // a SiteFileError
   EXPECT_FALSE(missing);
   EXPECT_NE(missing.why().find("missing.json"), std::string::npos) << missing.why();

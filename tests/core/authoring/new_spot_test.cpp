@@ -83,9 +83,9 @@ TEST(NewSpot, WrittenSpotLoadsWithItsCameraSourceAndModels) {
             fs::path(kCourtyard).lexically_normal().string());
   EXPECT_DOUBLE_EQ(project.source.simulator.holdSec, 20.0);
   // Inside the folder: relative, so the folder can move; outside: absolute.
-  ASSERT_EQ(project.modelPaths.size(), 2u);
-  EXPECT_EQ(project.modelPaths[0], "models/square.gltf");
-  EXPECT_EQ(project.modelPaths[1], outside);
+  ASSERT_EQ(project.models.size(), 2u);
+  EXPECT_EQ(project.models[0].path, "models/square.gltf");
+  EXPECT_EQ(project.models[1].path, outside);
 
   const Site site = loadSite(files->sitePath);
   EXPECT_EQ(site.name, "Courtyard");

@@ -29,7 +29,14 @@ Project sampleProject() {
   Project p;
   p.name = "Rooftop west";
   p.sitePath = "sites/rooftop.site.json";
-  p.modelPaths = {"models/tower.gltf", "models/bridge.glb"};
+  ModelPlacement placed;
+  placed.units = LengthUnit::kMillimetre;
+  placed.up = UpAxis::kZ;
+  placed.positionM = Vec3(1.5, -2.25, 30.125);
+  placed.azimuthDeg = 12.5;
+  placed.pitchDeg = -1.25;
+  placed.rollDeg = 0.5;
+  p.models = {{"models/tower.gltf", {}}, {"models/bridge.glb", placed}};
   p.source.kind = SourceKind::kLive;
   p.source.simulator.panorama = "courtyard.exr";
   p.source.simulator.sensorProfile = "mems";
@@ -47,7 +54,7 @@ Project sampleProject() {
 void expectEqual(const Project& a, const Project& b) {
   EXPECT_EQ(a.name, b.name);
   EXPECT_EQ(a.sitePath, b.sitePath);
-  EXPECT_EQ(a.modelPaths, b.modelPaths);
+  EXPECT_TRUE(a.models == b.models);
   EXPECT_EQ(a.source.kind, b.source.kind);
   EXPECT_EQ(a.source.simulator.panorama, b.source.simulator.panorama);
   EXPECT_EQ(a.source.simulator.sensorProfile, b.source.simulator.sensorProfile);
@@ -128,6 +135,13 @@ TEST(ProjectFile, WritesTheDocumentedKeys) {
   EXPECT_EQ(doc["source"]["recording"]["path"], "recordings/morning");
   EXPECT_EQ(doc["source"]["live"]["udp_port"], 6001);
   EXPECT_EQ(doc["source"]["live"]["bind_address"], "0.0.0.0");
+  // A model as it is in its file stays a plain path; a placed one says how it is placed.
+  EXPECT_EQ(doc["models"][0], "models/tower.gltf");
+  EXPECT_EQ(doc["models"][1]["path"], "models/bridge.glb");
+  EXPECT_EQ(doc["models"][1]["units"], "mm");
+  EXPECT_EQ(doc["models"][1]["up_axis"], "z");
+  EXPECT_EQ(doc["models"][1]["position_m"][2], 30.125);
+  EXPECT_EQ(doc["models"][1]["azimuth_deg"], 12.5);
 }
 
 TEST(ProjectFile, OptionalKeysTakeTheirDefaults) {
@@ -204,7 +218,33 @@ TEST(ProjectFile, MalformedDocumentsNameThePointer) {
        [](json& d) {
          d["models"] = {"a.gltf", 3};
        },
-       "project.json: /models/1: expected a path string, got a number"},
+       "project.json: /models/1: expected a path string or an object, got a number"},
+      {"model without a path",
+       [](json& d) {
+         d["models"] = {{{"units", "mm"}}};
+       },
+       "project.json: /models/0/path: missing"},
+      {"unknown unit",
+       [](json& d) {
+         d["models"] = {{{"path", "a.gltf"}, {"units", "yd"}}};
+       },
+       "project.json: /models/0/units: expected one of \"m\", \"cm\", \"mm\", \"ft\", "
+       "\"in\", got 'yd'"},
+      {"up axis x",
+       [](json& d) {
+         d["models"] = {{{"path", "a.gltf"}, {"up_axis", "x"}}};
+       },
+       "project.json: /models/0/up_axis: expected \"y\" or \"z\", got 'x'"},
+      {"short position",
+       [](json& d) {
+         d["models"] = {{{"path", "a.gltf"}, {"position_m", {1, 2}}}};
+       },
+       "project.json: /models/0/position_m: expected [x, y, z] in metres"},
+      {"turn as text",
+       [](json& d) {
+         d["models"] = {{{"path", "a.gltf"}, {"azimuth_deg", "90"}}};
+       },
+       "project.json: /models/0/azimuth_deg: expected a number, got a string"},
       {"missing source", [](json& d) { d.erase("source"); }, "project.json: /source: missing"},
       {"missing kind", [](json& d) { d["source"].erase("kind"); },
        "project.json: /source/kind: missing"},

@@ -36,7 +36,7 @@ TEST(SiteWireframes, SharedEndPointsOfALargeModelAreOneVertexEach) {
   saveWireframeGltf(w, path);
 
   const SiteDocument document;
-  const SiteWireframes wireframes(document, {path});
+  const SiteWireframes wireframes(document, {{path, {}}});
   ASSERT_TRUE(wireframes.problems().empty()) << wireframes.problems().front();
   const std::vector<WireframeVertex>& v = wireframes.vertices();
   ASSERT_EQ(v.size(), static_cast<size_t>(n * n + 2));  // + (0.5, 0.5) and (0.002, 0)
