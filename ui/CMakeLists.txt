@@ -36,6 +36,8 @@ add_library(vantage_ui STATIC
   new_spot_dialog.h
   panels.h
   shortcuts.h
+  site_panel.cpp
+  source_choice_dialog.cpp
   source_panel.cpp
   status_bar.cpp
   view_state.h

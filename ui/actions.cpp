@@ -12,6 +12,11 @@ void startVerification(AuthoringSession& session) {
   if (session.isOpen()) session.messages().check(session.verification().start(), "cannot verify");
 }
 
+void toggleSitePanel(ViewState& view) {
+  view.showSite = !view.showSite;
+  view.focusSiteCamera = view.showSite;
+}
+
 void injectDrift(AuthoringSession& session, const ViewState& view) {
   if (session.isOpen()) session.verification().injectDrift(view.injectDriftDeg);
 }

@@ -15,6 +15,9 @@ void toggleVerification(AuthoringSession& session, ViewState& view);
 // Start tracking / Restart with the site: (re)starts the tracking with the current site;
 // why it cannot becomes a message.
 void startVerification(AuthoringSession& session);
+// S, View > Site panel and the Source panel's Site... button: shows or hides the Site panel
+// (shown, the keyboard goes to its field of view).
+void toggleSitePanel(ViewState& view);
 // D and the Inject button: the view's amount of azimuth drift.
 void injectDrift(AuthoringSession& session, const ViewState& view);
 // 0 and View > Fit image.

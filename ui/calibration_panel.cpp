@@ -35,19 +35,8 @@ void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) 
                                : "1. Align: turn until the wireframe matches, press Space");
   if (noModel) {
     // Nothing to match on the image: the operator needs another way to a known direction.
-    const SourceSettings& source = session.files().project().source;
-    const std::string how =
-        source.kind == SourceKind::kSimulator && !source.simulator.manualHead
-            ? "The simulated head holds theta_VW^0 for the first " +
-                  numberText(source.simulator.holdSec) + " s: press Space during the hold."
-            : "Point the camera along a direction whose azimuth you know, type it as "
-              "theta_VW^0 and press Space.";
     ImGui::PushTextWrapPos(0.0f);
-    ImGui::TextDisabled(
-        "No wireframe model: nothing on the image to align to. %s Then tune theta_SV with the "
-        "assistant's landmark clicks (P, Shift+click the same point in several views), or add "
-        "a model (.gltf/.glb): File > New viewing spot.",
-        how.c_str());
+    ImGui::TextDisabled("%s", calibration.noModelAdvice(session.files().project().source).c_str());
     ImGui::PopTextWrapPos();
   }
 

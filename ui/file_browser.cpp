@@ -206,10 +206,11 @@ bool FileBrowser::draw(RememberedFolders& folders) {
 }
 
 bool pathField(const char* label, char* buf, size_t size, const BrowseFor& what,
-               FileBrowser& browser, RememberedFolders& folders, float width) {
+               FileBrowser& browser, RememberedFolders& folders, float width, bool* enter) {
   ImGui::PushID(label);
   ImGui::SetNextItemWidth(width);
   const bool typed = ImGui::InputText("##path", buf, size);
+  if (enter) *enter = ImGui::IsItemDeactivated() && ImGui::IsKeyPressed(keys::kEnter, false);
   ImGui::SameLine();
   if (ImGui::Button("Browse...")) browser.open(what, buf, size, folders);
   ImGui::SameLine();

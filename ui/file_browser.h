@@ -58,8 +58,9 @@ class FileBrowser {
 std::string expandHome(const std::string& path);
 
 // A path field with a "Browse..." button beside it that opens `browser` for it; true when
-// the text changed (typed or chosen).
+// the text changed (typed or chosen). `enter`, when given, is set when Enter left the field.
 bool pathField(const char* label, char* buf, size_t size, const BrowseFor& what,
-               FileBrowser& browser, RememberedFolders& folders, float width = 460.0f);
+               FileBrowser& browser, RememberedFolders& folders, float width = 460.0f,
+               bool* enter = nullptr);
 
 }  // namespace vantage::ui

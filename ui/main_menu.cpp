@@ -67,6 +67,7 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
       session.landmarks().toggleMode();
     if (ImGui::MenuItem("Verification", "V", view.showVerification, open))
       toggleVerification(session, view);
+    if (ImGui::MenuItem("Site panel", "S", view.showSite, open)) toggleSitePanel(view);
     if (ImGui::MenuItem("Fit image", "0")) fitImage(view);
     ImGui::EndMenu();
   }
@@ -138,6 +139,7 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
   }
   if (openBrowser_.draw(session.folders())) session.unsavedWork().requestOpen(path_);
   newSpot_.draw(session);
+  sourceChoice_.draw(session);
 
   // An image or a recording opened: a new spot from it, instead of a reader's message.
   if (!offer_ && session.newSpotOffer()) {

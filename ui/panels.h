@@ -4,6 +4,7 @@
 
 #include <imgui.h>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -41,6 +42,74 @@ class AssistantPanel {
   int refinement_ = 0;  // CalibrationRefinement
 };
 
+// The spot's settings, all editable after it was made (docs/authoring-tool.md, "Site
+// panel"): the camera and what changing it does to the landmarks, the simulator's panorama,
+// sensor profile and seed, the matcher, the models and where they sit, the viewpoint. Each
+// change is a SiteSetup action (a command on the undo stack); the panel keeps drafts of the
+// fields that are applied together (camera, matcher).
+class SitePanel {
+ public:
+  void draw(AuthoringSession& session, ImVec2 pos, ImVec2 size);
+  // The next draw opens the camera section with the field of view ready to type.
+  void focusCamera() { focusRequested_ = true; }
+
+ private:
+  void drawCamera(AuthoringSession& session);
+  void drawSimulator(AuthoringSession& session);
+  void drawMatcher(AuthoringSession& session);
+  void drawModels(AuthoringSession& session);
+  void drawViewpoint(AuthoringSession& session);
+  void loadCamera(const CameraIntrinsics& camera);
+  CameraIntrinsics draftCamera() const;
+  void applyCamera(AuthoringSession& session, LandmarkPolicy policy);
+  void applyPanorama(AuthoringSession& session);
+  void addModel(AuthoringSession& session);
+
+  uint64_t shownOpen_ = 0;  // the session's openCount() the drafts belong to
+  bool focusRequested_ = false, focusFov_ = false;
+  // The camera draft: 0 field of view, 1 fx fy cx cy + distortion, 2 a calibration file.
+  int cameraFrom_ = 0;
+  bool cameraEdited_ = false;
+  int widthPx_ = 640, heightPx_ = 480;
+  double hfovDeg_ = 51.0, vfovDeg_ = 0.0;
+  double fx_ = 0, fy_ = 0, cx_ = 0, cy_ = 0;
+  double distortion_[5] = {0, 0, 0, 0, 0};
+  char cameraFile_[1024] = "";
+  std::string cameraProblem_;
+  bool offerRecapture_ = false;
+  // The simulator.
+  char panorama_[1024] = "";
+  bool panoramaEdited_ = false;
+  uint64_t seed_ = 1;
+  bool seedActive_ = false;
+  std::string simulatorProblem_;
+  // The matcher draft.
+  SiteMatcher matcher_;
+  bool matcherEdited_ = false;
+  std::string matcherProblem_;
+  bool offerMatcherRecapture_ = false;
+  // Models and viewpoint.
+  int selectedModel_ = -1;
+  char modelPath_[1024] = "";
+  std::string modelProblem_, viewpointProblem_;
+  FileBrowser cameraBrowser_, panoramaBrowser_, modelBrowser_;
+};
+
+// A bare site (a site file without a project) that records no source: asks for the
+// panorama or the recording it is authored on, once per open, instead of running the demo's
+// panorama without saying so.
+class SourceChoiceDialog {
+ public:
+  void draw(AuthoringSession& session);
+
+ private:
+  uint64_t askedFor_ = 0;  // the session's openCount() asked about
+  char path_[1024] = "";
+  int kind_ = 0;  // 0 panorama, 1 recording
+  std::string problem_;
+  FileBrowser browser_;
+};
+
 // Live numbers along the bottom: sensor and calibrated orientation, fps, dirty marker.
 class StatusBar {
  public:
@@ -62,6 +131,7 @@ class MainMenu {
   std::string message_;
   std::optional<NewSpotOffer> offer_;
   NewSpotDialog newSpot_;
+  SourceChoiceDialog sourceChoice_;
   FileBrowser openBrowser_;    // File > Open, at the top level
   FileBrowser dialogBrowser_;  // inside the save-as and export dialogs
 };

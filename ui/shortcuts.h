@@ -23,6 +23,7 @@ inline constexpr Shortcut kShortcuts[] = {
     {"Delete (landmarks mode)", "delete the selected landmark"},
     {"Esc", "deselect the landmark, drop the suggestions"},
     {"V", "live verification on / off (tracks the site's landmarks)"},
+    {"S", "Site panel on / off: camera, simulator, matcher, models, viewpoint"},
     {"D (verification)", "inject azimuth drift: the matches pull the overlay back"},
     {"P", "play / pause the source"},
     {". (period)", "step one frame (pauses)"},

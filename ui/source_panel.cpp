@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "ui/actions.h"
 #include "ui/panels.h"
 
 namespace vantage::ui {
@@ -24,6 +25,8 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
   const char* kinds[] = {"simulator", "recording", "live camera + UDP sensor"};
   ImGui::SetNextItemWidth(200);
   const bool kindChanged = ImGui::Combo("source", &kind, kinds, 3);
+  ImGui::SameLine();
+  if (ImGui::Button("Site... [S]")) toggleSitePanel(view);
   if (kind == static_cast<int>(SourceKind::kRecording)) {
     edited_ |= ImGui::InputText("recording folder", recordingPath_, sizeof recordingPath_);
   } else if (kind == static_cast<int>(SourceKind::kLive)) {
@@ -42,6 +45,13 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
   {
     SourceFeed& source = session.source();
     const std::string error = source.error();
+    if (session.setup().needsSource()) {
+      ImGui::PushTextWrapPos(0.0f);
+      ImGui::TextColored(ImVec4(1, 0.8f, 0.2f, 1),
+                         "This site file records no panorama or recording: choose its panorama "
+                         "in the Site panel [S] (it is recorded in the site).");
+      ImGui::PopTextWrapPos();
+    }
     if (!error.empty())
       ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", error.c_str());
     else if (!source.ready())

@@ -21,6 +21,12 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
   if (view_.showVerification) {
     // Verification: the matcher's view takes the whole side.
     verificationPanel_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, bodyH));
+  } else if (view_.showSite) {
+    const float calH = bodyH * 0.30f;
+    calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
+    if (view_.focusSiteCamera) site_.focusCamera();
+    view_.focusSiteCamera = false;
+    site_.draw(session, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, bodyH - calH));
   } else if (session.isOpen() && session.landmarks().mode()) {
     const float calH = bodyH * 0.26f;
     calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
@@ -91,6 +97,7 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
   SourceFeed& source = session.source();
   if (key == keys::letter('A') && !e.repeat) landmarks.toggleMode();
   if (key == keys::letter('V') && !e.repeat) toggleVerification(session, view_);
+  if (key == keys::letter('S') && !e.repeat) toggleSitePanel(view_);
   if (key == keys::letter('D') && !e.repeat && view_.showVerification) injectDrift(session, view_);
   const std::optional<int> selected = landmarks.selected();
   if (landmarks.mode() && selected && calibration.stage() == WorkflowStage::kTuning &&

@@ -36,6 +36,7 @@ class VantageUi {
   MainMenu menu_;
   ImageView image_;
   CalibrationPanel calibration_;
+  SitePanel site_;
   SourcePanel source_;
   AssistantPanel assistant_;
   LandmarkPanel landmarks_;

@@ -29,6 +29,10 @@ struct ViewState {
   // The verification view: the wireframe with and without the drift correction (paper
   // Figure 6), the landmarks' search windows and matches.
   bool showVerification = false;
+  // The Site panel (camera, simulator, matcher, models, viewpoint) in the side column, and
+  // a request to put the keyboard in its field of view.
+  bool showSite = false;
+  bool focusSiteCamera = false;
   bool drawCorrected = true;
   bool drawUncorrected = true;
   float injectDriftDeg = 0.8;  // "inject drift" (D): below the matcher's 1 deg jump limit

@@ -27,4 +27,12 @@ if(XVFB_RUN AND XDOTOOL)
                    $<TARGET_FILE:vantage_window_check> ${VANTAGE_DATA_DIR}/courtyard.exr)
   set_tests_properties(gui/vantage_new_spot PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
                        TIMEOUT 120)
+  # The Site panel: the camera's field of view typed, a model added, saved.
+  add_test(NAME gui/vantage_site_panel
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash
+                   ${CMAKE_CURRENT_SOURCE_DIR}/vantage_site_panel_test.sh $<TARGET_FILE:vantage>
+                   $<TARGET_FILE:vantage_window_check>
+                   ${PROJECT_SOURCE_DIR}/models/portland-rooftop.gltf)
+  set_tests_properties(gui/vantage_site_panel PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
+                       TIMEOUT 120)
 endif()

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <imgui.h>
 
+#include "core/site/site_file.h"
 #include "tests/core/demo_project_fixture.h"
 #include "tests/ui/headless_imgui.h"
 #include "ui/keys.h"
@@ -158,6 +159,75 @@ TEST(PanelsHeadless, LandmarkAndVerificationPanelsDriveTheSession) {
   EXPECT_TRUE(ui.view().exportDialog);
   imgui.frame(ui, s);
   EXPECT_FALSE(ui.view().exportDialog);
+}
+
+// S opens the Site panel with the keyboard in its field of view: typed and Enter, the
+// camera changes (one undo step), and the frame, restarted through it, is that camera's.
+TEST(PanelsHeadless, TheSitePanelTakesATypedFieldOfView) {
+  test::TempDir dir;
+  test::useStateDir(dir);
+  AuthoringSessionOptions o;
+  o.startPaused = true;
+  o.recentFilesPath = "";
+  o.rememberedFoldersPath = "";
+  AuthoringSession s(o);
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
+  HeadlessImGui imgui;
+  ui::VantageUi ui;
+  s.source().stepOne();
+  ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
+  imgui.frame(ui, s, ui::keys::letter('S'));
+  release(imgui, ui, s);
+  ASSERT_TRUE(ui.view().showSite);
+  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
+  ASSERT_TRUE(ImGui::GetIO().WantTextInput);  // the field of view has the keyboard
+  test::typeText(imgui, ui, s, "60");
+  imgui.frame(ui, s, ui::keys::kEnter);
+  release(imgui, ui, s);
+  EXPECT_NEAR(s.site().camera.hfovDeg(), 60.0, 1e-9);
+  EXPECT_EQ(s.files().document().undoDescription(), "Set camera");
+  ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
+  EXPECT_NEAR(s.source().camera().hfovDeg(), 60.0, 1e-9);
+  for (int i = 0; i < 10; ++i) imgui.frame(ui, s);  // every section draws
+  imgui.frame(ui, s, ui::keys::letter('Z'), false, /*ctrl=*/true);
+  release(imgui, ui, s);
+  EXPECT_NEAR(s.site().camera.hfovDeg(), 51.0, 0.05);
+  // S again gives the side back to the source and assistant panels.
+  imgui.frame(ui, s, ui::keys::letter('S'));
+  release(imgui, ui, s);
+  EXPECT_FALSE(ui.view().showSite);
+}
+
+// A site file that records no source asks for one, once, with the keyboard in the path:
+// typed and Enter, the site runs on it and records it.
+TEST(PanelsHeadless, ABareSiteWithoutASourceAsksForIt) {
+  test::TempDir dir;
+  test::useStateDir(dir);
+  AuthoringSessionOptions o;
+  o.startPaused = true;
+  o.recentFilesPath = "";
+  o.rememberedFoldersPath = "";
+  AuthoringSession s(o);
+  Site bare;
+  bare.name = "bare";
+  saveSite(bare, (dir / "bare.site.json").string());
+  ASSERT_TRUE(s.open((dir / "bare.site.json").string()));
+  ASSERT_TRUE(s.setup().needsSource());
+  HeadlessImGui imgui;
+  ui::VantageUi ui;
+  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
+  ASSERT_TRUE(ImGui::GetIO().WantTextInput);  // the question's path field
+  const std::string courtyard = std::string(VANTAGE_DATA_DIR) + "/courtyard.exr";
+  test::typeText(imgui, ui, s, courtyard);
+  imgui.frame(ui, s, ui::keys::kEnter);
+  release(imgui, ui, s);
+  EXPECT_FALSE(s.setup().needsSource());
+  ASSERT_TRUE(s.site().authoredWith);
+  EXPECT_EQ(s.site().authoredWith->path, courtyard);
+  s.source().stepOne();
+  EXPECT_TRUE(s.waitForFrame(0.0)) << s.source().error();
+  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
+  EXPECT_FALSE(ImGui::GetIO().WantTextInput);  // asked once: the question is gone
 }
 
 }  // namespace
