@@ -38,10 +38,13 @@ void SourceChoiceDialog::draw(AuthoringSession& session) {
     return;
   }
   const std::string site = std::filesystem::path(session.files().sitePath()).filename().string();
-  ImGui::Text("%s is a site file without a project, and it does not record the panorama or",
-              displaySafe(site).c_str());
-  ImGui::TextUnformatted("recording it was authored on. Choose it: the site then records it");
-  ImGui::TextUnformatted("(Save writes it) and opens on it next time.");
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 600.0f);
+  ImGui::Text(
+      "%s is a site file without a project, and it does not record the panorama or the "
+      "recording it was authored on. Choose it: the site then records it (Save writes it) and "
+      "opens on it next time.",
+      displaySafe(site).c_str());
+  ImGui::PopTextWrapPos();
   ImGui::RadioButton("panorama (simulator)", &kind_, 0);
   ImGui::SameLine();
   ImGui::RadioButton("recording", &kind_, 1);
