@@ -161,6 +161,10 @@ add_library(vantage_core STATIC
   calibration/calibration_assistant.h
   calibration/calibration_correspondences.cpp
   calibration/calibration_correspondences.h
+  calibration/edge_refinement.cpp
+  calibration/edge_refinement.h
+  calibration/edge_views.cpp
+  calibration/edge_views.h
   calibration/landmark_registration.cpp
   calibration/landmark_registration.h
   replay/check_points.cpp
@@ -172,10 +176,14 @@ add_library(vantage_core STATIC
   replay/replay_frame.cpp
   replay/replay_frame.h
   authoring/action_result.h
+  authoring/alignment_score.cpp
+  authoring/alignment_score.h
   authoring/assistant_observations.cpp
   authoring/assistant_observations.h
   authoring/authoring_session.cpp
   authoring/authoring_session.h
+  authoring/auto_refine.cpp
+  authoring/auto_refine.h
   authoring/calibration_workflow.cpp
   authoring/calibration_workflow.h
   authoring/document_files.cpp

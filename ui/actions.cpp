@@ -16,6 +16,13 @@ void injectDrift(AuthoringSession& session, const ViewState& view) {
   if (session.isOpen()) session.verification().injectDrift(view.injectDriftDeg);
 }
 
+void autoRefine(AuthoringSession& session, const ViewState& view) {
+  if (!session.isOpen()) return;
+  const CalibrationRefinement refinement =
+      view.refineWholeMounting ? CalibrationRefinement::kFull : CalibrationRefinement::kThetaSV;
+  session.messages().check(session.autoRefine().start(refinement), "auto-refine");
+}
+
 void fitImage(ViewState& view) {
   view.zoom = 1.0f;
   view.panPx = ImVec2(0, 0);

@@ -17,6 +17,10 @@ void toggleVerification(AuthoringSession& session, ViewState& view);
 void startVerification(AuthoringSession& session);
 // D and the Inject button: the view's amount of azimuth drift.
 void injectDrift(AuthoringSession& session, const ViewState& view);
+// F and the Auto-refine button: theta_SV (or, with view.refineWholeMounting, the whole
+// mounting) fitted to the image edges of the views kept so far; why it cannot start becomes
+// a message.
+void autoRefine(AuthoringSession& session, const ViewState& view);
 // 0 and View > Fit image.
 void fitImage(ViewState& view);
 

@@ -1,6 +1,9 @@
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/util/message_text.h"
+#include "ui/actions.h"
 #include "ui/panels.h"
 
 namespace vantage::ui {
@@ -13,9 +16,100 @@ void eulerRow(const char* label, const Mat3& R) {
               e.azimuthDeg);
 }
 
+void plot(const char* label, const std::vector<float>& values, const char* overlay, ImVec2 size) {
+  if (values.empty()) return;
+  const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+  const float pad = std::max(0.05f, 0.1f * (*hi - *lo));
+  ImGui::PlotLines(label, values.data(), static_cast<int>(values.size()), 0, overlay, *lo - pad,
+                   *hi + pad, size);
+}
+
+const char* offerText(ViewOffer offer) {
+  switch (offer) {
+    case ViewOffer::kKept:
+      return "this view was kept";
+    case ViewOffer::kReplaced:
+      return "this view replaced a crowded one";
+    case ViewOffer::kMoving:
+      return "head moving: pause to keep a view";
+    case ViewOffer::kSeen:
+      return "this orientation is kept already: look elsewhere, tilt the head";
+    case ViewOffer::kFewEdges:
+      return "too few wireframe lines on edges here";
+    case ViewOffer::kNoSensor:
+      return "no sensor samples around this frame";
+  }
+  return "";
+}
+
+// The alignment score (the wireframe against the frame's edges, no truth needed), its
+// history while theta_SV is nudged and the head looks around, the views kept and the
+// auto-refine with its result; on the simulator the truth beside it, as a check only.
+void drawAlignment(AuthoringSession& session, ViewState& view) {
+  const AlignmentScore& alignment = session.alignment();
+  const bool tuning = session.calibration().stage() == WorkflowStage::kTuning;
+  if (const auto& score = alignment.current()) {
+    ImGui::Text("alignment score %.2f px  (%d of %d samples on an edge)", score->meanPx,
+                score->withEdge, score->samples);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "Mean distance from the drawn wireframe to the strongest image edge across it, each "
+          "capped at 4 px (a line with no edge near counts 4). Lower is better.");
+  } else {
+    ImGui::TextDisabled("alignment score: no frame yet");
+  }
+  std::vector<float> scores, thetas;
+  for (const ScorePoint& p : alignment.history()) {
+    scores.push_back(static_cast<float>(p.scorePx));
+    thetas.push_back(static_cast<float>(p.thetaSVDeg));
+  }
+  char overlay[64];
+  if (!scores.empty()) {
+    std::snprintf(overlay, sizeof overlay, "score %.2f px", scores.back());
+    plot("##score", scores, overlay, ImVec2(-1, 42));
+    std::snprintf(overlay, sizeof overlay, "theta_SV %.2f deg", thetas.back());
+    plot("##thetaSV", thetas, overlay, ImVec2(-1, 26));
+  }
+  if (!tuning) return;
+
+  const EdgeViewSpread spread = alignment.viewSpread();
+  ImGui::Text("views kept %d: lean up to %.1f deg (pitch %.1f, roll %.1f spread)", spread.views,
+              spread.largestTiltDeg, spread.pitchSpreadDeg, spread.rollSpreadDeg);
+  ImGui::SameLine();
+  if (ImGui::SmallButton("clear")) session.alignment().clearViews();
+  if (const auto offer = alignment.lastOffer()) ImGui::TextDisabled("%s", offerText(*offer));
+  ImGui::PushTextWrapPos(0.0f);
+  const std::string advice = edgeViewAdvice(spread, EdgeFitOptions{}.minViews);
+  if (!advice.empty()) ImGui::TextColored(ImVec4(1, 0.8f, 0.2f, 1), "%s", advice.c_str());
+  ImGui::PopTextWrapPos();
+
+  AutoRefine& refine = session.autoRefine();
+  ImGui::BeginDisabled(refine.running());
+  if (ImGui::Button(refine.running() ? "fitting..." : "Auto-refine [F]")) autoRefine(session, view);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::Checkbox("whole mounting", &view.refineWholeMounting);
+  if (const auto& last = refine.last()) {
+    ImGui::PushTextWrapPos(0.0f);
+    if (last->applied)
+      ImGui::TextColored(ImVec4(0.4f, 1, 0.4f, 1), "%s", last->message.c_str());
+    else
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", last->message.c_str());
+    ImGui::PopTextWrapPos();
+    if (last->applied && last->refinement == CalibrationRefinement::kFull)
+      ImGui::Text("phi_SV %.3f +- %.3f  psi_SV %.3f +- %.3f  theta_TW %.3f +- %.3f",
+                  last->fit.calibration.phiSVDeg, last->fit.phiSVSigmaDeg,
+                  last->fit.calibration.psiSVDeg, last->fit.psiSVSigmaDeg,
+                  last->fit.calibration.thetaTWDeg, last->fit.thetaTWSigmaDeg);
+    if (const auto truth = session.source().simulatorTruth(); truth && last->fit.ok)
+      ImGui::TextDisabled("check: the fit is %+.3f deg from the simulator's theta_SV",
+                          angleDiffDeg(last->fit.calibration.thetaSVDeg, truth->thetaSVDeg));
+  }
+}
+
 }  // namespace
 
-void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
+void CalibrationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, ImVec2 size) {
   ImGui::SetNextWindowPos(pos, ImGuiCond_Always);
   ImGui::SetNextWindowSize(size, ImGuiCond_Always);
   ImGui::Begin("Calibration", nullptr,
@@ -97,11 +191,16 @@ void CalibrationPanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) 
     if (ImGui::Button("+0.1")) calibration.nudgeThetaSV(0.1);
     ImGui::TextWrapped("method: %s", site.calibrationInfo.method.c_str());
   }
+  if (!noModel) {
+    ImGui::Separator();
+    drawAlignment(session, view);
+  }
 
   if (const auto truth = session.source().simulatorTruth()) {
     ImGui::Separator();
     const EulerZXY m = toEuler(truth->R_VS.transpose());
-    ImGui::TextDisabled("simulator truth: phi_SV %.3f  psi_SV %.3f", m.rollDeg, m.pitchDeg);
+    ImGui::TextDisabled("simulator truth (a check, not for tuning): phi_SV %.3f  psi_SV %.3f",
+                        m.rollDeg, m.pitchDeg);
     ImGui::TextDisabled("                 theta_SV %.3f  theta_TW %.3f", m.azimuthDeg,
                         truth->thetaTWDeg);
     if (const auto error = calibration.errorVsTruthDeg())

@@ -14,10 +14,11 @@
 
 namespace vantage::ui {
 
-// Paper 5.2: theta_VW^0, capture of R_ST^0, the calibration and theta_SV tuning.
+// Paper 5.2: theta_VW^0, capture of R_ST^0, the calibration and theta_SV tuning, with the
+// alignment score from the image's edges, its history and the auto-refine.
 class CalibrationPanel {
  public:
-  void draw(AuthoringSession& session, ImVec2 pos, ImVec2 size);
+  void draw(AuthoringSession& session, ViewState& view, ImVec2 pos, ImVec2 size);
 };
 
 // Source choice and playback, the simulated head, the overlay style.

@@ -73,7 +73,7 @@ void SourcePanel::draw(AuthoringSession& session, ViewState& view, ImVec2 pos, I
   }
   if (settings.kind == SourceKind::kSimulator) {
     bool manual = session.source().manualHead();
-    if (ImGui::Checkbox("manual head (I/J/K/L, right drag)", &manual))
+    if (ImGui::Checkbox("manual head (I/J/K/L, U/O, right drag)", &manual))
       session.setManualHead(manual);
     if (!manual)
       ImGui::TextDisabled("scripted: hold at %.1f deg for %.1f s, then turns",

@@ -41,7 +41,7 @@ void StatusBar::draw(const AuthoringSession& session, const ViewState& view, ImV
     } else if (source.paused()) {
       ImGui::TextUnformatted("paused [P]");
     } else if (source.manualHead()) {
-      ImGui::TextUnformatted("head: manual (I/J/K/L, right drag)");
+      ImGui::TextUnformatted("head: manual (I/J/K/L, U/O, right drag)");
     } else if (source.settings().kind == SourceKind::kSimulator) {
       ImGui::TextDisabled("head: scripted (manual head in the Source panel)");
     }

@@ -23,12 +23,12 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
     verificationPanel_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, bodyH));
   } else if (session.isOpen() && session.landmarks().mode()) {
     const float calH = bodyH * 0.26f;
-    calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
+    calibration_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
     landmarks_.draw(session, view_, thumbnails, ImVec2(sideX, top + calH),
                     ImVec2(kSidePanelWidth, bodyH - calH));
   } else {
     const float calH = bodyH * 0.49f, srcH = bodyH * 0.30f;
-    calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
+    calibration_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
     source_.draw(session, view_, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, srcH));
     assistant_.draw(session, ImVec2(sideX, top + calH + srcH),
                     ImVec2(kSidePanelWidth, bodyH - calH - srcH));
@@ -50,15 +50,18 @@ void VantageUi::handleShortcuts(AuthoringSession& session, const std::vector<Key
   const double l = headKeys_.heldSec(keys::letter('L'), nowSec);
   const double i = headKeys_.heldSec(keys::letter('I'), nowSec);
   const double k = headKeys_.heldSec(keys::letter('K'), nowSec);
+  const double u = headKeys_.heldSec(keys::letter('U'), nowSec);
+  const double o = headKeys_.heldSec(keys::letter('O'), nowSec);
   if (io.WantTextInput) return;
   for (const KeyEvent& e : keys)
     if (!e.release) handleKey(session, e);
   if (ImGui::IsPopupOpen(nullptr, ImGuiPopupFlags_AnyPopupId) || !session.isOpen()) return;
   constexpr double kTurnDegPerSec = 30.0;
   const double dAz = kTurnDegPerSec * (j - l), dPitch = kTurnDegPerSec * (i - k);
-  if (dAz == 0 && dPitch == 0) return;
+  const double dRoll = kTurnDegPerSec * (u - o);
+  if (dAz == 0 && dPitch == 0 && dRoll == 0) return;
   if (session.source().manualHead()) {
-    session.source().turnHead(dAz, dPitch);
+    session.source().turnHead(dAz, dPitch, dRoll);
   } else {
     view_.headHint = "the head is scripted: tick \"manual head\" in the Source panel to turn it";
     view_.headHintUntilSec = ImGui::GetTime() + 4.0;
@@ -119,6 +122,8 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
   if (key == keys::kDelete && landmarks.mode() && selected) landmarks.remove(*selected);
   if (key == keys::kEscape) landmarks.deselect();
   if (key == keys::letter('M')) view_.loupe = !view_.loupe;
+  if (key == keys::letter('H')) session.setManualHead(!source.manualHead());
+  if (key == keys::letter('F')) autoRefine(session, view_);
   if (key == keys::k0) fitImage(view_);
 }
 

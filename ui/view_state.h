@@ -31,7 +31,9 @@ struct ViewState {
   bool showVerification = false;
   bool drawCorrected = true;
   bool drawUncorrected = true;
-  float injectDriftDeg = 0.8;  // "inject drift" (D): below the matcher's 1 deg jump limit
+  float injectDriftDeg = 0.8;
+  // Auto-refine (F) fits the whole mounting and theta_TW, not theta_SV alone.
+  bool refineWholeMounting = false;  // "inject drift" (D): below the matcher's 1 deg jump limit
   // Where the image was drawn in the last frame (screen px of pixel (-0.5, -0.5), screen px
   // per image px): for scripted runs that click at image pixels.
   ImVec2 imageMinPx{0.0f, 0.0f};

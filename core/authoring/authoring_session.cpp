@@ -35,6 +35,8 @@ AuthoringSession::Parts::Parts(OpenedFiles opened, RecentFiles& recent,
       calibration(files.document(), source, wireframes, options.captureWindowSec,
                   initialThetaVW0Deg(files)),
       assistant(files.document(), source, wireframes, calibration),
+      alignment(files.document(), source, wireframes, calibration),
+      autoRefine(files.document(), wireframes, alignment),
       landmarks(files.document(), source, calibration),
       verification(files.document(), source) {}
 
@@ -82,9 +84,14 @@ std::string AuthoringSession::title() const {
 
 void AuthoringSession::update(double nowSec) {
   if (!isOpen()) return;
-  if (const std::optional<FeedStep> step = source().takeNewest()) verification().onFrame(*step);
+  if (const std::optional<FeedStep> step = source().takeNewest()) {
+    verification().onFrame(*step);
+    alignment().onFrame(*step);
+  }
   for (const std::string& w : source().takeWarnings()) messages_.report("warning: " + w);
   verification().poll();
+  alignment().poll();
+  autoRefine().poll();
   messages_.check(files().autosave(nowSec, options_.autosaveIntervalSec), "autosave failed");
 }
 
@@ -93,7 +100,10 @@ bool AuthoringSession::waitForFrame(double nowSec) {
   const std::optional<FeedStep> step = source().waitNewest();
   if (!step) return false;
   verification().onFrame(*step);
+  alignment().onFrame(*step);
   verification().poll();
+  alignment().poll();
+  autoRefine().poll();
   messages_.check(files().autosave(nowSec, options_.autosaveIntervalSec), "autosave failed");
   return true;
 }

@@ -7,6 +7,9 @@
 //   wireframes()   SiteWireframes: the models, their vertices, their projection
 //   calibration()  CalibrationWorkflow: paper 5.2, theta_VW^0, capture, realign, theta_SV
 //   assistant()    AssistantObservations: correspondences and the fit of the mounting
+//   alignment()    AlignmentScore: the wireframe against the frame's edges, live, and the
+//                  views kept as the head looks around
+//   autoRefine()   AutoRefine: theta_SV (or the mounting) fitted to those views' edges
 //   landmarks()    LandmarkEditor: paper 3.2-3.3, landmarks mode, edits, suggestions, coverage
 //   verification() VerificationRun: the runtime's compensator on the shown frames
 // and, living across opens, the recent files, the messages for the operator and the
@@ -23,7 +26,9 @@
 #include <utility>
 
 #include "core/authoring/action_result.h"
+#include "core/authoring/alignment_score.h"
 #include "core/authoring/assistant_observations.h"
+#include "core/authoring/auto_refine.h"
 #include "core/authoring/calibration_workflow.h"
 #include "core/authoring/document_files.h"
 #include "core/authoring/landmark_editor.h"
@@ -102,6 +107,10 @@ class AuthoringSession {
   const CalibrationWorkflow& calibration() const { return part(&Parts::calibration); }
   AssistantObservations& assistant() { return part(&Parts::assistant); }
   const AssistantObservations& assistant() const { return part(&Parts::assistant); }
+  AlignmentScore& alignment() { return part(&Parts::alignment); }
+  const AlignmentScore& alignment() const { return part(&Parts::alignment); }
+  AutoRefine& autoRefine() { return part(&Parts::autoRefine); }
+  const AutoRefine& autoRefine() const { return part(&Parts::autoRefine); }
   LandmarkEditor& landmarks() { return part(&Parts::landmarks); }
   const LandmarkEditor& landmarks() const { return part(&Parts::landmarks); }
   VerificationRun& verification() { return part(&Parts::verification); }
@@ -127,6 +136,8 @@ class AuthoringSession {
     SourceFeed source;
     CalibrationWorkflow calibration;
     AssistantObservations assistant;
+    AlignmentScore alignment;
+    AutoRefine autoRefine;
     LandmarkEditor landmarks;
     VerificationRun verification;
   };

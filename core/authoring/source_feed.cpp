@@ -187,8 +187,8 @@ bool SourceFeed::manualHead() const {
   return settings_.kind == SourceKind::kSimulator && settings_.simulator.manualHead;
 }
 
-void SourceFeed::turnHead(double dAzimuthDeg, double dPitchDeg) {
-  if (manualHead_ && manualHead()) manualHead_->turn(dAzimuthDeg, dPitchDeg);
+void SourceFeed::turnHead(double dAzimuthDeg, double dPitchDeg, double dRollDeg) {
+  if (manualHead_ && manualHead()) manualHead_->turn(dAzimuthDeg, dPitchDeg, dRollDeg);
 }
 
 void SourceFeed::dragHead(const Vec2& deltaPx) {

@@ -96,8 +96,9 @@ class SourceFeed {
 
   // --- the simulated head
   bool manualHead() const;
-  // Turns the manual head (no-op with a scripted head or another source).
-  void turnHead(double dAzimuthDeg, double dPitchDeg);
+  // Turns the manual head (no-op with a scripted head or another source); roll positive
+  // tilts it to the left (docs/conventions.md).
+  void turnHead(double dAzimuthDeg, double dPitchDeg, double dRollDeg = 0.0);
   // Turns it so that the scene follows a drag of deltaPx image pixels (right drag).
   void dragHead(const Vec2& deltaPx);
   // The simulated sensor's true mounting while a simulator runs; nullopt otherwise.

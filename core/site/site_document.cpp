@@ -218,15 +218,16 @@ class RemoveLandmark : public SiteCommand {
 }  // namespace
 
 std::unique_ptr<SiteCommand> setCalibration(const SensorCalibration& calibration,
-                                            const CalibrationInfo& info) {
+                                            const CalibrationInfo& info, std::string description) {
   struct Both {
     SensorCalibration c;
     CalibrationInfo i;
   };
   class SetCalibration : public SiteCommand {
    public:
-    explicit SetCalibration(Both v) : value_(std::move(v)) {}
-    std::string describe() const override { return "Calibrate sensor"; }
+    SetCalibration(Both v, std::string description)
+        : value_(std::move(v)), description_(std::move(description)) {}
+    std::string describe() const override { return description_; }
     void redo(Site& s) override {
       old_ = {s.calibration, s.calibrationInfo};
       s.calibration = value_.c;
@@ -239,8 +240,9 @@ std::unique_ptr<SiteCommand> setCalibration(const SensorCalibration& calibration
 
    private:
     Both value_, old_;
+    std::string description_;
   };
-  return std::make_unique<SetCalibration>(Both{calibration, info});
+  return std::make_unique<SetCalibration>(Both{calibration, info}, std::move(description));
 }
 
 std::unique_ptr<SiteCommand> setThetaSV(double thetaSVDeg) {

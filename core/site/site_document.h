@@ -85,8 +85,10 @@ class SiteDocument {
 // The edits of the authoring workflow.
 namespace commands {
 
+// description: what the undo menu calls it.
 std::unique_ptr<SiteCommand> setCalibration(const SensorCalibration& calibration,
-                                            const CalibrationInfo& info);
+                                            const CalibrationInfo& info,
+                                            std::string description = "Calibrate sensor");
 // Moves thetaSV and thetaTW together by eq. (11); consecutive calls merge into one step.
 std::unique_ptr<SiteCommand> setThetaSV(double thetaSVDeg);
 std::unique_ptr<SiteCommand> addLandmark(Landmark landmark);

@@ -840,7 +840,8 @@ std::vector<Polyline2> projectWireframe(const Wireframe& wireframe, const Pinhol
     return p.x() >= lo && p.x() <= hiU && p.y() >= lo && p.y() <= hiV;
   };
   std::vector<Polyline2> out;
-  for (const auto& seg : wireframe.segments) {
+  for (size_t segment = 0; segment < wireframe.segments.size(); ++segment) {
+    const WireframeSegment& seg = wireframe.segments[segment];
     const Vec3 a = R_VW * (seg.aW - viewpointW);
     const Vec3 b = R_VW * (seg.bW - viewpointW);
     if (!a.allFinite() || !b.allFinite()) continue;
@@ -875,9 +876,11 @@ std::vector<Polyline2> projectWireframe(const Wireframe& wireframe, const Pinhol
 
     // Cut the polyline to image + margin.
     Polyline2 current;
+    current.segmentIndex = static_cast<int>(segment);
     auto flush = [&] {
       if (current.pointsPx.size() >= 2) out.push_back(std::move(current));
       current = Polyline2{};
+      current.segmentIndex = static_cast<int>(segment);
     };
     for (size_t i = 0; i + 1 < samples.size(); ++i) {
       const Vec2 p = samples[i].second, q = samples[i + 1].second;

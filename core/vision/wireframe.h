@@ -45,6 +45,7 @@ void saveWireframeGltf(const Wireframe& wireframe, const std::string& path);
 
 struct Polyline2 {
   std::vector<Vec2> pointsPx;
+  int segmentIndex = -1;  // the wireframe segment it was drawn from (projectWireframe)
 };
 
 // The segments as seen by `camera` at viewpointW with orientation R_VW (P_C = R_VW (P_W -

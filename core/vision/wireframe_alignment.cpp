@@ -28,20 +28,26 @@ double quantile(std::vector<double> v, double q) {
 
 }  // namespace
 
-std::vector<double> edgeOffsetsPx(const Wireframe& wireframe, const PinholeCamera& camera,
-                                  const Mat3& R_VW, const Vec3& viewpointW, const cv::Mat& image,
-                                  const AlignmentOptions& options, int* samplesWithoutEdge) {
+cv::Mat smoothedForAlignment(const cv::Mat& image) {
   cv::Mat smooth;
   image.convertTo(smooth, CV_32F);
   cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), 1.0);
-  std::vector<double> offsets;
-  int noEdge = 0;
+  return smooth;
+}
+
+std::vector<EdgeSample> edgeSamples(const Wireframe& wireframe, const PinholeCamera& camera,
+                                    const Mat3& R_VW, const Vec3& viewpointW,
+                                    const cv::Mat& smoothed, const AlignmentOptions& options) {
+  std::vector<EdgeSample> samples;
   // 1 px steps: bilinear samples are linear between pixel centres, so finer steps would only
   // find a pixel's interval; a parabola through three differences gives the sub-pixel offset.
   const double step = 1.0;
   const int n = static_cast<int>(std::ceil(options.searchPx / step));
   std::vector<double> profile(2 * n + 3);
+  const Mat3 R_WV = R_VW.transpose();
   for (const Polyline2& line : projectWireframe(wireframe, camera, R_VW, viewpointW, 4.0, 0.0)) {
+    const WireframeSegment& seg = wireframe.segments[static_cast<size_t>(line.segmentIndex)];
+    const Vec3 a = seg.aW - viewpointW, ab = seg.bW - seg.aW;
     const auto& pts = line.pointsPx;
     std::vector<double> along(pts.size(), 0.0);
     for (size_t i = 1; i < pts.size(); ++i) along[i] = along[i - 1] + (pts[i] - pts[i - 1]).norm();
@@ -52,13 +58,21 @@ std::vector<double> edgeOffsetsPx(const Wireframe& wireframe, const PinholeCamer
       while (piece + 2 < pts.size() && along[piece + 1] < s) ++piece;
       const Vec2 d = pts[piece + 1] - pts[piece];
       if (d.norm() < 1e-9) continue;
-      const Vec2 p = pts[piece] + d * ((s - along[piece]) / d.norm());
-      const Vec2 normal(-d.y() / d.norm(), d.x() / d.norm());
-      if (!camera.isInside(p, options.imageMarginPx)) continue;
+      EdgeSample e;
+      e.segment = line.segmentIndex;
+      e.pixelPx = pts[piece] + d * ((s - along[piece]) / d.norm());
+      e.normal = Vec2(-d.y() / d.norm(), d.x() / d.norm());
+      if (!camera.isInside(e.pixelPx, options.imageMarginPx)) continue;
+      e.directionW = (R_WV * camera.backProject(e.pixelPx)).normalized();
+      // The segment's point nearest the sample's ray: a + t ab with (a + t ab) x ray = 0.
+      const Vec3 c = ab.cross(e.directionW);
+      e.alongSegment = c.squaredNorm() > 0
+                           ? std::clamp(-a.cross(e.directionW).dot(c) / c.squaredNorm(), 0.0, 1.0)
+                           : 0.0;
       // Profile across the segment; the strongest derivative, refined by a parabola.
       for (int k = 0; k < 2 * n + 3; ++k) {
-        const Vec2 q = p + normal * ((k - n - 1) * step);
-        profile[k] = bilinear(smooth, q.x(), q.y());
+        const Vec2 q = e.pixelPx + e.normal * ((k - n - 1) * step);
+        profile[k] = bilinear(smoothed, q.x(), q.y());
       }
       int best = -1;
       double bestGrad = 0;
@@ -66,18 +80,34 @@ std::vector<double> edgeOffsetsPx(const Wireframe& wireframe, const PinholeCamer
       for (int k = 1; k <= 2 * n + 1; ++k) {
         if (grad(k) > bestGrad) bestGrad = grad(k), best = k;
       }
-      if (best < 0 || bestGrad < options.minGradient) {
-        ++noEdge;
-        continue;
+      if (best >= 0 && bestGrad >= options.minGradient) {
+        double offset = (best - n - 1) * step;
+        if (best > 1 && best < 2 * n + 1) {
+          const double gm = grad(best - 1), g0 = grad(best), gp = grad(best + 1);
+          const double denom = gm - 2 * g0 + gp;
+          if (denom < 0) offset += step * 0.5 * (gm - gp) / denom;
+        }
+        e.found = true;
+        e.offsetPx = offset;
+        e.gradient = bestGrad;
       }
-      double offset = (best - n - 1) * step;
-      if (best > 1 && best < 2 * n + 1) {
-        const double gm = grad(best - 1), g0 = grad(best), gp = grad(best + 1);
-        const double denom = gm - 2 * g0 + gp;
-        if (denom < 0) offset += step * 0.5 * (gm - gp) / denom;
-      }
-      offsets.push_back(std::abs(offset));
+      samples.push_back(e);
     }
+  }
+  return samples;
+}
+
+std::vector<double> edgeOffsetsPx(const Wireframe& wireframe, const PinholeCamera& camera,
+                                  const Mat3& R_VW, const Vec3& viewpointW, const cv::Mat& image,
+                                  const AlignmentOptions& options, int* samplesWithoutEdge) {
+  std::vector<double> offsets;
+  int noEdge = 0;
+  for (const EdgeSample& e :
+       edgeSamples(wireframe, camera, R_VW, viewpointW, smoothedForAlignment(image), options)) {
+    if (e.found)
+      offsets.push_back(std::abs(e.offsetPx));
+    else
+      ++noEdge;
   }
   if (samplesWithoutEdge) *samplesWithoutEdge = noEdge;
   return offsets;

@@ -83,6 +83,8 @@ vantage_add_test(core/sim head_pose_provider sim/head_pose_provider_test.cpp)
 # calibration/
 vantage_add_test(core/calibration calibration_assistant calibration/calibration_assistant_test.cpp)
 vantage_add_test(core/calibration landmark_registration calibration/landmark_registration_test.cpp)
+vantage_add_test(core/calibration edge_refinement calibration/edge_refinement_test.cpp)
+vantage_add_test(core/calibration edge_views calibration/edge_views_test.cpp)
 
 # replay/
 vantage_add_test(core/replay replay replay/replay_test.cpp)
@@ -95,6 +97,7 @@ vantage_add_test(core/authoring project_file authoring/project_file_test.cpp)
 vantage_add_test(core/authoring recovery_file authoring/recovery_file_test.cpp)
 vantage_add_test(core/authoring authoring_session authoring/authoring_session_test.cpp)
 vantage_add_test(core/authoring authoring_landmarks authoring/authoring_landmarks_test.cpp)
+vantage_add_test(core/authoring auto_refine authoring/auto_refine_test.cpp)
 vantage_add_test(core/authoring project_source authoring/project_source_test.cpp)
 vantage_add_test(core/authoring site_wireframes authoring/site_wireframes_test.cpp)
 vantage_add_test(core/authoring new_spot authoring/new_spot_test.cpp)
