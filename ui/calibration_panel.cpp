@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "core/util/message_text.h"
@@ -49,8 +50,8 @@ void drawAlignment(AuthoringSession& session, ViewState& view) {
   const AlignmentScore& alignment = session.alignment();
   const bool tuning = session.calibration().stage() == WorkflowStage::kTuning;
   if (const auto& score = alignment.current()) {
-    ImGui::Text("alignment score %.2f px  (%d of %d samples on an edge)", score->meanPx,
-                score->withEdge, score->samples);
+    ImGui::Text("alignment score %.2f px (%d/%d on an edge)", score->meanPx, score->withEdge,
+                score->samples);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip(
           "Mean distance from the drawn wireframe to the strongest image edge across it, each "
@@ -66,19 +67,23 @@ void drawAlignment(AuthoringSession& session, ViewState& view) {
   char overlay[64];
   if (!scores.empty()) {
     std::snprintf(overlay, sizeof overlay, "score %.2f px", scores.back());
-    plot("##score", scores, overlay, ImVec2(-1, 42));
+    // PlotLines takes no negative width here (ImGui 1.86): the width available, in pixels.
+    const float plotW = ImGui::GetContentRegionAvail().x;
+    plot("##score", scores, overlay, ImVec2(plotW, 42));
     std::snprintf(overlay, sizeof overlay, "theta_SV %.2f deg", thetas.back());
-    plot("##thetaSV", thetas, overlay, ImVec2(-1, 26));
+    plot("##thetaSV", thetas, overlay, ImVec2(plotW, 26));
   }
   if (!tuning) return;
 
   const EdgeViewSpread spread = alignment.viewSpread();
-  ImGui::Text("views kept %d: lean up to %.1f deg (pitch %.1f, roll %.1f spread)", spread.views,
-              spread.largestTiltDeg, spread.pitchSpreadDeg, spread.rollSpreadDeg);
+  ImGui::Text("%d views kept, lean up to %.1f deg", spread.views, spread.largestTiltDeg);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("pitch spread %.1f deg, roll spread %.1f deg", spread.pitchSpreadDeg,
+                      spread.rollSpreadDeg);
   ImGui::SameLine();
   if (ImGui::SmallButton("clear")) session.alignment().clearViews();
-  if (const auto offer = alignment.lastOffer()) ImGui::TextDisabled("%s", offerText(*offer));
   ImGui::PushTextWrapPos(0.0f);
+  if (const auto offer = alignment.lastOffer()) ImGui::TextDisabled("%s", offerText(*offer));
   const std::string advice = edgeViewAdvice(spread, EdgeFitOptions{}.minViews);
   if (!advice.empty()) ImGui::TextColored(ImVec4(1, 0.8f, 0.2f, 1), "%s", advice.c_str());
   ImGui::PopTextWrapPos();
@@ -102,7 +107,7 @@ void drawAlignment(AuthoringSession& session, ViewState& view) {
                   last->fit.calibration.psiSVDeg, last->fit.psiSVSigmaDeg,
                   last->fit.calibration.thetaTWDeg, last->fit.thetaTWSigmaDeg);
     if (const auto truth = session.source().simulatorTruth(); truth && last->fit.ok)
-      ImGui::TextDisabled("check: the fit is %+.3f deg from the simulator's theta_SV",
+      ImGui::TextDisabled("check: %+.3f deg from the simulator's truth",
                           angleDiffDeg(last->fit.calibration.thetaSVDeg, truth->thetaSVDeg));
   }
 }
@@ -145,15 +150,15 @@ void CalibrationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 p
     ImGui::PopTextWrapPos();
   }
 
-  double thetaVW0 = calibration.thetaVW0Deg();
-  ImGui::BeginDisabled(!aligning);
-  ImGui::SetNextItemWidth(140);
-  if (ImGui::InputDouble("theta_VW^0 (deg)", &thetaVW0, 1.0, 10.0, "%.2f"))
-    calibration.setThetaVW0Deg(thetaVW0);
-  if (!noModel) ImGui::TextDisabled("click a cue on the image to centre it");
-  if (ImGui::Button("Capture R_ST^0  [Space]")) calibration.capture();
-  ImGui::EndDisabled();
-  if (!aligning) {
+  if (aligning) {
+    double thetaVW0 = calibration.thetaVW0Deg();
+    ImGui::SetNextItemWidth(140);
+    if (ImGui::InputDouble("theta_VW^0 (deg)", &thetaVW0, 1.0, 10.0, "%.2f"))
+      calibration.setThetaVW0Deg(thetaVW0);
+    if (!noModel) ImGui::TextDisabled("click a cue on the image to centre it");
+    if (ImGui::Button("Capture R_ST^0  [Space]")) calibration.capture();
+  } else {
+    ImGui::Text("theta_VW^0 %.3f deg", calibration.thetaVW0Deg());
     ImGui::SameLine();
     if (ImGui::Button("Realign [R]")) calibration.realign();
   }
@@ -171,25 +176,23 @@ void CalibrationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 p
   if (!site.calibrationInfo.calibrated) {
     ImGui::TextUnformatted("not calibrated");
   } else {
-    ImGui::Text("theta_VW^0 %9.3f deg", cal.thetaVW0Deg);
-    ImGui::Text("phi_SV     %9.3f deg   (eq. 8)", cal.phiSVDeg);
-    ImGui::Text("psi_SV     %9.3f deg   (eq. 9)", cal.psiSVDeg);
-    ImGui::Text("theta_SV   %9.3f deg", cal.thetaSVDeg);
-    ImGui::Text("theta_TW   %9.3f deg   (eq. 11)", cal.thetaTWDeg);
+    ImGui::Text("phi_SV   %8.3f  psi_SV   %8.3f deg  (eq. 8, 9)", cal.phiSVDeg, cal.psiSVDeg);
+    ImGui::Text("theta_SV %8.3f  theta_TW %8.3f deg  (eq. 11)", cal.thetaSVDeg, cal.thetaTWDeg);
     double thetaSV = cal.thetaSVDeg;
-    ImGui::SetNextItemWidth(-1);
+    ImGui::SetNextItemWidth(150);
     // Drag (0.01 deg per px) or Ctrl+click to type; each change is a merged theta_SV step.
     if (ImGui::DragScalar("##thetaSV", ImGuiDataType_Double, &thetaSV, 0.01f, nullptr, nullptr,
-                          "theta_SV %.3f deg"))
+                          "theta_SV %.3f"))
       calibration.setThetaSV(thetaSV);
-    if (ImGui::Button("-0.1")) calibration.nudgeThetaSV(-0.1);
-    ImGui::SameLine();
-    if (ImGui::Button("-0.01")) calibration.nudgeThetaSV(-0.01);
-    ImGui::SameLine();
-    if (ImGui::Button("+0.01")) calibration.nudgeThetaSV(0.01);
-    ImGui::SameLine();
-    if (ImGui::Button("+0.1")) calibration.nudgeThetaSV(0.1);
-    ImGui::TextWrapped("method: %s", site.calibrationInfo.method.c_str());
+    for (double step : {-0.1, -0.01, 0.01, 0.1}) {
+      ImGui::SameLine();
+      char label[16];
+      std::snprintf(label, sizeof label, "%+g", step);
+      if (ImGui::Button(label)) calibration.nudgeThetaSV(step);
+    }
+    ImGui::PushTextWrapPos(0.0f);
+    ImGui::TextDisabled("method: %s", site.calibrationInfo.method.c_str());
+    ImGui::PopTextWrapPos();
   }
   if (!noModel) {
     ImGui::Separator();
@@ -199,8 +202,8 @@ void CalibrationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 p
   if (const auto truth = session.source().simulatorTruth()) {
     ImGui::Separator();
     const EulerZXY m = toEuler(truth->R_VS.transpose());
-    ImGui::TextDisabled("simulator truth (a check, not for tuning): phi_SV %.3f  psi_SV %.3f",
-                        m.rollDeg, m.pitchDeg);
+    ImGui::TextDisabled("simulator truth (a check only): phi_SV %.3f  psi_SV %.3f", m.rollDeg,
+                        m.pitchDeg);
     ImGui::TextDisabled("                 theta_SV %.3f  theta_TW %.3f", m.azimuthDeg,
                         truth->thetaTWDeg);
     if (const auto error = calibration.errorVsTruthDeg())

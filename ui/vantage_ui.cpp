@@ -27,7 +27,7 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
     landmarks_.draw(session, view_, thumbnails, ImVec2(sideX, top + calH),
                     ImVec2(kSidePanelWidth, bodyH - calH));
   } else {
-    const float calH = bodyH * 0.49f, srcH = bodyH * 0.30f;
+    const float calH = bodyH * 0.56f, srcH = bodyH * 0.24f;
     calibration_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
     source_.draw(session, view_, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, srcH));
     assistant_.draw(session, ImVec2(sideX, top + calH + srcH),

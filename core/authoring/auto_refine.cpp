@@ -85,6 +85,13 @@ void AutoRefine::finish() {
   char text[400];
   if (!f.ok) {
     run.message = "auto-refine: " + f.problem;
+  } else if (f.thetaSVSigmaDeg > kMaxAppliedSigmaDeg) {
+    std::snprintf(text, sizeof text,
+                  "auto-refine not applied: theta_SV %.2f +- %.2f deg is not pinned down; keep "
+                  "views that lean more (look up and down, tilt the head). A sensor whose pitch "
+                  "and roll drift looks the same as theta_SV.",
+                  f.calibration.thetaSVDeg, f.thetaSVSigmaDeg);
+    run.message = text;
   } else if (!sameCalibration(document_.site().calibration, run.before)) {
     run.message = "auto-refine not applied: the calibration changed while it ran; run it again";
   } else {

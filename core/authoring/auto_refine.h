@@ -16,6 +16,10 @@
 
 namespace vantage {
 
+// A fit less certain than this (1 sigma of theta_SV) is shown but not applied, as
+// vantage-site estimate-theta-sv refuses one (docs/calibration.md).
+inline constexpr double kMaxAppliedSigmaDeg = 1.0;
+
 // One auto-refine: what it started from, the fit and what became of it.
 struct AutoRefineRun {
   CalibrationRefinement refinement = CalibrationRefinement::kThetaSV;
@@ -40,7 +44,8 @@ class AutoRefine {
   Status start(CalibrationRefinement refinement);
   bool running() const { return job_ != nullptr; }
   // Once per UI frame: a finished fit is applied as one undo step ("Auto-refine theta_SV to
-  // -2.93 deg"), unless it failed or the calibration changed while it ran.
+  // -2.93 deg"), unless it failed, is less certain than kMaxAppliedSigmaDeg or the
+  // calibration changed while it ran.
   void poll();
   // Blocks until the running fit has finished, then polls (tests and scripted drivers).
   void wait();

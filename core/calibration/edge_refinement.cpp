@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <utility>
 
 namespace vantage {
@@ -399,6 +400,18 @@ Eigen::MatrixXd clusterCovariance(const EdgeProblem& p, const GaussNewtonResult&
   return Hinv * B * Hinv;
 }
 
+// The jackknife's standard error from the leave-one-out estimates; 0 for fewer than two.
+double jackknifeSigma(const std::vector<double>& estimates) {
+  if (estimates.size() < 2) return 0.0;
+  const double n = static_cast<double>(estimates.size());
+  double mean = 0.0;
+  for (double t : estimates) mean += t;
+  mean /= n;
+  double ss = 0.0;
+  for (double t : estimates) ss += (t - mean) * (t - mean);
+  return std::sqrt((n - 1.0) / n * ss);
+}
+
 }  // namespace
 
 EdgeFit fitToEdges(const CameraIntrinsics& intrinsics, const SensorCalibration& initial,
@@ -497,40 +510,54 @@ EdgeFit fitToEdges(const CameraIntrinsics& intrinsics, const SensorCalibration& 
     fit.thetaTWSigmaDeg = std::sqrt(std::max(cov(3, 3), 0.0));
   }
   const int nViews = static_cast<int>(views.size());
-  if (options.jackknife && nViews >= 3) {
-    // The fit again without each view, from this fit's state.
-    EdgeFitOptions again = options;
-    std::vector<double> loo;
-    for (int skip = 0; skip < nViews; ++skip) {
-      if (options.cancelled && options.cancelled()) {
-        fit.problem = "cancelled";
-        return fit;
-      }
-      std::vector<EdgeView> rest;
-      for (int k = 0; k < nViews; ++k)
-        if (k != skip) rest.push_back(views[static_cast<size_t>(k)]);
-      EdgeProblem q(camera, initial, rest, models, viewpointW, again, referenceTNs,
+  if (options.jackknife) {
+    // The fit again without each view, then without each segment, from this fit's state: how
+    // much one view or one line of the model moves theta_SV.
+    auto refitWithout = [&](const std::vector<EdgeView>& someViews,
+                            const std::vector<Wireframe>& someModels, int skippedView) {
+      EdgeProblem q(camera, initial, someViews, someModels, viewpointW, options, referenceTNs,
                     referenceTurnedDeg);
       std::copy(p.g, p.g + 4, q.g);
       if (options.azimuthModel == EdgeAzimuthModel::kPerView) {
         for (int k = 0, j = 0; k < nViews; ++k)
-          if (k != skip) q.azimuth[static_cast<size_t>(j++)] = p.azimuth[static_cast<size_t>(k)];
+          if (k != skippedView)
+            q.azimuth[static_cast<size_t>(j++)] = p.azimuth[static_cast<size_t>(k)];
       } else {
         q.azimuth = p.azimuth;
       }
-      if (gaussNewton(q, {options.searchPx.back()}, again).ok) loo.push_back(q.g[0]);
+      return gaussNewton(q, {options.searchPx.back()}, options).ok ? std::optional(q.g[0])
+                                                                   : std::nullopt;
+    };
+    std::vector<double> withoutView, withoutSegment;
+    for (int skip = 0; skip < nViews && nViews >= 3; ++skip) {
+      if (options.cancelled && options.cancelled()) break;
+      std::vector<EdgeView> rest;
+      for (int k = 0; k < nViews; ++k)
+        if (k != skip) rest.push_back(views[static_cast<size_t>(k)]);
+      if (const auto t = refitWithout(rest, models, skip)) withoutView.push_back(*t);
     }
-    if (loo.size() >= 2) {
-      double mean = 0.0;
-      for (double t : loo) mean += t;
-      mean /= static_cast<double>(loo.size());
-      double ss = 0.0;
-      for (double t : loo) ss += (t - mean) * (t - mean);
-      const double n = static_cast<double>(loo.size());
-      fit.sigmaJackknifeDeg = std::sqrt((n - 1.0) / n * ss);
+    size_t segments = 0;
+    for (const Wireframe& m : models) segments += m.segments.size();
+    std::vector<bool> used(segments, false);
+    for (const Row& r : gn.rows) used[static_cast<size_t>(r.segment)] = true;
+    for (size_t mi = 0, base = 0; mi < models.size(); base += models[mi].segments.size(), ++mi) {
+      for (size_t si = 0; si < models[mi].segments.size(); ++si) {
+        if (options.cancelled && options.cancelled()) break;
+        if (!used[base + si]) continue;
+        std::vector<Wireframe> rest = models;
+        rest[mi].segments.erase(rest[mi].segments.begin() + static_cast<std::ptrdiff_t>(si));
+        if (const auto t = refitWithout(views, rest, -1)) withoutSegment.push_back(*t);
+      }
     }
+    if (options.cancelled && options.cancelled()) {
+      fit.problem = "cancelled";
+      return fit;
+    }
+    fit.sigmaJackknifeDeg = jackknifeSigma(withoutView);
+    fit.sigmaSegmentJackknifeDeg = jackknifeSigma(withoutSegment);
   }
-  fit.thetaSVSigmaDeg = std::max(fit.sigmaCovarianceDeg, fit.sigmaJackknifeDeg);
+  fit.thetaSVSigmaDeg =
+      std::max({fit.sigmaCovarianceDeg, fit.sigmaJackknifeDeg, fit.sigmaSegmentJackknifeDeg});
   double ss = 0.0, sw = 0.0;
   for (size_t i = 0; i < gn.rows.size(); ++i) {
     ss += gn.solution.weights[i] * gn.solution.residuals[i] * gn.solution.residuals[i];

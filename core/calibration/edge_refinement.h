@@ -102,12 +102,13 @@ struct EdgeFit {
   bool ok = false;
   std::string problem;            // when !ok: why (too few views, no edges, ...)
   SensorCalibration calibration;  // the fitted calibration (the initial one when !ok)
-  // theta_SV's 1 sigma: the larger of the covariance's and the jackknife's.
+  // theta_SV's 1 sigma: the largest of the covariance's and the two jackknifes'.
   double thetaSVSigmaDeg = 0.0;
   // From the fit's covariance, robust to the residuals' correlation along a segment (all
   // samples of one segment are one cluster).
   double sigmaCovarianceDeg = 0.0;
-  double sigmaJackknifeDeg = 0.0;  // the spread of the fits leaving one view out
+  double sigmaJackknifeDeg = 0.0;         // the spread of the fits leaving one view out
+  double sigmaSegmentJackknifeDeg = 0.0;  // ... leaving one segment of the models out
   double phiSVSigmaDeg = 0.0, psiSVSigmaDeg = 0.0, thetaTWSigmaDeg = 0.0;  // kFull, covariance
   EdgeScore scoreBefore, scoreAfter;  // the alignment score over the views
   double rmsAfterPx = 0.0;            // the fit's residual (segments' own errors removed)

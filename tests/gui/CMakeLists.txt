@@ -20,6 +20,14 @@ if(XVFB_RUN AND XDOTOOL)
                    $<TARGET_FILE:vantage_window_check> $<TARGET_FILE:vantage-track>)
   set_tests_properties(gui/vantage_landmarks PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
                        TIMEOUT 400)
+  # theta_SV tuned from the image alone: the head by hand at tilted views, auto-refine (F),
+  # the saved theta_SV against the truth.
+  add_test(NAME gui/vantage_auto_refine
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash
+                   ${CMAKE_CURRENT_SOURCE_DIR}/vantage_auto_refine_test.sh $<TARGET_FILE:vantage>
+                   $<TARGET_FILE:vantage_window_check>)
+  set_tests_properties(gui/vantage_auto_refine PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
+                       TIMEOUT 300)
   # A new viewing spot from the courtyard panorama through the dialog (Ctrl+N), opened.
   add_test(NAME gui/vantage_new_spot
            COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash

@@ -4,6 +4,9 @@
 //   verify DIR THETA_SV    the saved site against the truth of the same simulator (same
 //                          settings and seed: same mounting): phi_SV, psi_SV within 0.1 deg,
 //                          theta_SV as nudged, theta_TW by eq. (11)
+//   refined DIR BOUND      the saved site was auto-refined (its method says so) and its
+//                          theta_SV is within BOUND deg of the truth of the same simulator;
+//                          phi_SV, psi_SV within 0.1 deg and theta_TW by eq. (11)
 //   screenshot PNG         not blank, and overlay-coloured (magenta) pixels present
 //   corners DIR N          up to N strong, well spread corners of the hold's first frame
 //                          ("x y" per line; clicks in the tool snap to them)
@@ -91,6 +94,36 @@ int verify(const std::string& dir, double thetaSVExpectedDeg) {
   if (std::abs(twErr) > 0.1) return fail("theta_TW does not follow eq. (11)");
   if (std::abs(angleDiffDeg(c.thetaVW0Deg, project.source.simulator.initialAzimuthDeg)) > 1e-9)
     return fail("theta_VW0 is not the hold's azimuth");
+  return 0;
+}
+
+int refined(const std::string& dir, double boundDeg) {
+  const std::string projectPath = dir + "/project.json";
+  const Project project = loadProject(projectPath);
+  const Site site = loadSite(resolveProjectPath(projectPath, project.sitePath));
+  if (!site.calibrationInfo.calibrated) return fail("the saved site is not calibrated");
+  SimulatorOptions o = simulatorOptionsFor(project.source.simulator, projectPath, site);
+  o.durationSec = 1.0;  // the mounting depends on the seed only
+  const Simulator sim(o);
+  const EulerZXY mount = toEuler(sim.R_VS().transpose());
+  const SensorCalibration& c = site.calibration;
+  const Mat3 R_ST0 = sensorReading(sim.R_VS(), sim.thetaTWDeg(), Ry(c.thetaVW0Deg));
+  const double thetaTWExpected =
+      SensorCalibration::fromAlignment(c.thetaVW0Deg, R_ST0, c.thetaSVDeg).thetaTWDeg;
+  const double svErr = c.thetaSVDeg - mount.azimuthDeg;
+  std::printf(
+      "saved: theta_SV %.4f (truth %.4f, error %+.4f deg, bound %.3f), phi_SV %+.4f, psi_SV "
+      "%+.4f, theta_TW %+.4f off; method: %s\n",
+      c.thetaSVDeg, mount.azimuthDeg, svErr, boundDeg, c.phiSVDeg - mount.rollDeg,
+      c.psiSVDeg - mount.pitchDeg, angleDiffDeg(c.thetaTWDeg, thetaTWExpected),
+      site.calibrationInfo.method.c_str());
+  if (site.calibrationInfo.method.rfind("auto-refine", 0) != 0)
+    return fail("the saved calibration was not auto-refined");
+  if (std::abs(svErr) > boundDeg) return fail("theta_SV off by more than the bound");
+  if (std::abs(c.phiSVDeg - mount.rollDeg) > 0.1) return fail("phi_SV off by more than 0.1 deg");
+  if (std::abs(c.psiSVDeg - mount.pitchDeg) > 0.1) return fail("psi_SV off by more than 0.1 deg");
+  if (std::abs(angleDiffDeg(c.thetaTWDeg, thetaTWExpected)) > 0.1)
+    return fail("theta_TW does not follow eq. (11)");
   return 0;
 }
 
@@ -305,6 +338,7 @@ int main(int argc, char** argv) {
     const std::string cmd = argc > 1 ? argv[1] : "";
     if (cmd == "prepare" && argc == 3) return prepare(argv[2]);
     if (cmd == "verify" && argc == 4) return verify(argv[2], std::stod(argv[3]));
+    if (cmd == "refined" && argc == 4) return refined(argv[2], std::stod(argv[3]));
     if (cmd == "screenshot" && argc == 3) return screenshot(argv[2]);
     if (cmd == "corners" && argc == 4) return corners(argv[2], std::stoi(argv[3]));
     if (cmd == "mounting" && argc == 3) return mounting(argv[2]);

@@ -160,5 +160,60 @@ TEST(PanelsHeadless, LandmarkAndVerificationPanelsDriveTheSession) {
   EXPECT_FALSE(ui.view().exportDialog);
 }
 
+TEST(PanelsHeadless, AlignmentScoreAndAutoRefineInTheCalibrationPanel) {
+  test::TempDir dir;
+  test::useStateDir(dir);
+  AuthoringSessionOptions o;
+  o.startPaused = true;
+  o.recentFilesPath = "";
+  AuthoringSession s(o);
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
+  HeadlessImGui imgui;
+  ui::VantageUi ui;
+  auto step = [&](int frames) {
+    for (int i = 0; i < frames; ++i) {
+      s.source().stepOne();
+      ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
+      imgui.frame(ui, s);
+    }
+  };
+  step(3);
+  ASSERT_TRUE(s.alignment().current());  // the score while aligning, at R_VW^0
+  imgui.frame(ui, s, ui::keys::kSpace);
+  release(imgui, ui, s);
+  ASSERT_EQ(s.calibration().stage(), WorkflowStage::kTuning);
+  // H hands the head to the operator, who pauses at tilted orientations.
+  imgui.frame(ui, s, ui::keys::letter('H'));
+  release(imgui, ui, s);
+  ASSERT_TRUE(s.source().manualHead());
+  const double poses[][3] = {{-12, -4, -30}, {12, 8, -15}, {10, -5, 0}, {-10, 10, 15},
+                             {0, 12, 30},    {14, 2, 20},  {-8, 6, -5}, {8, 12, -20}};
+  double at[3] = {0, 0, 0};
+  for (const auto& p : poses) {
+    s.source().turnHead(p[2] - at[2], p[1] - at[1], p[0] - at[0]);
+    std::copy(p, p + 3, at);
+    step(12);
+  }
+  EXPECT_GE(s.alignment().views().views().size(), 6u);
+  imgui.frame(ui, s, ui::keys::letter('F'));
+  release(imgui, ui, s);
+  ASSERT_TRUE(s.autoRefine().running());
+  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);  // the panel while the fit runs
+  s.autoRefine().wait();
+  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
+  ASSERT_TRUE(s.autoRefine().last());
+  EXPECT_TRUE(s.autoRefine().last()->applied) << s.autoRefine().last()->message;
+  EXPECT_NEAR(s.site().calibration.thetaSVDeg, s.source().simulatorTruth()->thetaSVDeg, 0.2);
+  // The whole mounting, from the panel's check box and F again.
+  ui.view().refineWholeMounting = true;
+  imgui.frame(ui, s, ui::keys::letter('F'));
+  release(imgui, ui, s);
+  s.autoRefine().wait();
+  imgui.frame(ui, s);
+  ASSERT_TRUE(s.autoRefine().last());
+  EXPECT_EQ(s.autoRefine().last()->refinement, CalibrationRefinement::kFull);
+  EXPECT_TRUE(s.autoRefine().last()->applied) << s.autoRefine().last()->message;
+}
+
 }  // namespace
 }  // namespace vantage
