@@ -84,7 +84,7 @@ void drawAlignment(AuthoringSession& session, ViewState& view) {
   if (ImGui::SmallButton("clear")) session.alignment().clearViews();
   ImGui::PushTextWrapPos(0.0f);
   if (const auto offer = alignment.lastOffer()) ImGui::TextDisabled("%s", offerText(*offer));
-  const std::string advice = edgeViewAdvice(spread, EdgeFitOptions{}.minViews);
+  const std::string advice = edgeViewAdvice(spread, session.autoRefine().options().minViews);
   if (!advice.empty()) ImGui::TextColored(ImVec4(1, 0.8f, 0.2f, 1), "%s", advice.c_str());
   ImGui::PopTextWrapPos();
 

@@ -50,6 +50,7 @@ class AutoRefine {
   // Blocks until the running fit has finished, then polls (tests and scripted drivers).
   void wait();
   const std::optional<AutoRefineRun>& last() const { return last_; }
+  const EdgeFitOptions& options() const { return options_; }
 
  private:
   struct Job;

@@ -113,6 +113,10 @@ std::string EdgeFitOptions::check() const {
     return "huberSigmas must be positive and below rejectSigmas";
   if (minViews < 1 || minSamples < 1) return "minViews and minSamples must be at least 1";
   if (!(maxStepDeg > 0)) return "maxStepDeg must be positive";
+  if (!(toleranceDeg > 0) || !(minSigmaPx > 0))
+    return "toleranceDeg and minSigmaPx must be positive";
+  if (!(scanHalfRangeDeg >= 0) || (scanHalfRangeDeg > 0 && !(scanStepDeg > 0)))
+    return "scanHalfRangeDeg must not be negative, and scanStepDeg positive with a scan";
   return "";
 }
 

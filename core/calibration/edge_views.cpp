@@ -1,6 +1,7 @@
 #include "core/calibration/edge_views.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -29,7 +30,9 @@ std::string EdgeViewRules::check() const {
   return "";
 }
 
-EdgeViewCollector::EdgeViewCollector(const EdgeViewRules& rules) : rules_(rules) {}
+EdgeViewCollector::EdgeViewCollector(const EdgeViewRules& rules) : rules_(rules) {
+  assert(rules_.check().empty());
+}
 
 ViewOffer EdgeViewCollector::offer(int64_t tNs, const cv::Mat& smoothed,
                                    const std::vector<SensorSample>& samples, int edgesFound,
