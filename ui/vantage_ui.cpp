@@ -23,7 +23,7 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
     verificationPanel_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, bodyH));
   } else if (view_.showSite) {
     const float calH = bodyH * 0.30f;
-    calibration_.draw(session, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
+    calibration_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
     if (view_.focusSiteCamera) site_.focusCamera();
     view_.focusSiteCamera = false;
     site_.draw(session, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, bodyH - calH));

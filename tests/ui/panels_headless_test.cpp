@@ -164,7 +164,6 @@ TEST(PanelsHeadless, LandmarkAndVerificationPanelsDriveTheSession) {
 // S opens the Site panel with the keyboard in its field of view: typed and Enter, the
 // camera changes (one undo step), and the frame, restarted through it, is that camera's.
 TEST(PanelsHeadless, TheSitePanelTakesATypedFieldOfView) {
-TEST(PanelsHeadless, AlignmentScoreAndAutoRefineInTheCalibrationPanel) {
   test::TempDir dir;
   test::useStateDir(dir);
   AuthoringSessionOptions o;
@@ -229,6 +228,18 @@ TEST(PanelsHeadless, ABareSiteWithoutASourceAsksForIt) {
   EXPECT_TRUE(s.waitForFrame(0.0)) << s.source().error();
   for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
   EXPECT_FALSE(ImGui::GetIO().WantTextInput);  // asked once: the question is gone
+}
+
+TEST(PanelsHeadless, AlignmentScoreAndAutoRefineInTheCalibrationPanel) {
+  test::TempDir dir;
+  test::useStateDir(dir);
+  AuthoringSessionOptions o;
+  o.startPaused = true;
+  o.recentFilesPath = "";
+  AuthoringSession s(o);
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
+  HeadlessImGui imgui;
+  ui::VantageUi ui;
   auto step = [&](int frames) {
     for (int i = 0; i < frames; ++i) {
       s.source().stepOne();
