@@ -38,6 +38,7 @@ add_library(vantage_fuzz_core STATIC
   ${core}/io/recording.cpp
   ${core}/sim/sensor_model.cpp
   ${core}/site/site_file.cpp
+  ${core}/authoring/model_placement.cpp
   ${core}/authoring/project_file.cpp
 )
 target_include_directories(vantage_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
