@@ -87,6 +87,8 @@ vantage_add_test(core/calibration landmark_registration calibration/landmark_reg
 set_tests_properties(core/calibration/landmark_registration PROPERTIES COST ${VANTAGE_SLOW_TEST_COST})
 vantage_add_test(core/calibration sensor_latency calibration/sensor_latency_test.cpp)
 vantage_add_test(core/calibration edge_refinement calibration/edge_refinement_test.cpp)
+set_tests_properties(core/calibration/edge_refinement core/calibration/sensor_latency PROPERTIES
+                     COST ${VANTAGE_SLOW_TEST_COST})
 vantage_add_test(core/calibration edge_views calibration/edge_views_test.cpp)
 
 # replay/
@@ -101,6 +103,7 @@ vantage_add_test(core/authoring recovery_file authoring/recovery_file_test.cpp)
 vantage_add_test(core/authoring authoring_session authoring/authoring_session_test.cpp)
 vantage_add_test(core/authoring authoring_landmarks authoring/authoring_landmarks_test.cpp)
 vantage_add_test(core/authoring auto_refine authoring/auto_refine_test.cpp)
+set_tests_properties(core/authoring/auto_refine PROPERTIES COST ${VANTAGE_SLOW_TEST_COST})
 vantage_add_test(core/authoring project_source authoring/project_source_test.cpp)
 vantage_add_test(core/authoring site_wireframes authoring/site_wireframes_test.cpp)
 vantage_add_test(core/authoring new_spot authoring/new_spot_test.cpp)
