@@ -8,6 +8,7 @@
 # VANTAGE_KEEP_SCREENSHOT=PNG keeps the screenshot of the result; VANTAGE_AUTO_REFINE_SEED=S
 # runs the simulator's seed S (another sensor mounting) instead of the demo's.
 set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/first_frame.sh"
 vantage=$1
 check=$2
 work=$(mktemp -d)
@@ -29,15 +30,8 @@ fi
 "$vantage" "$work/project.json" --ready-file "$work/ready" --shot-prefix "$work/shot" \
   >"$work/vantage.log" 2>&1 &
 pid=$!
-for _ in $(seq 1 600); do
-  [ -f "$work/ready" ] && break
-  kill -0 "$pid" 2>/dev/null || { cat "$work/vantage.log"; echo "vantage exited early"; exit 1; }
-  sleep 0.1
-done
-[ -f "$work/ready" ] || { cat "$work/vantage.log"; echo "no frame within 60 s"; exit 1; }
+wait_for_first_frame
 
-win=$(xdotool search --sync --name "Vantage" | head -n 1)
-xdotool windowfocus --sync "$win" || true
 xdotool mousemove --window "$win" 1100 790  # the loupe off the image
 sleep 0.5
 press() { xdotool key --delay 150 "$@"; }

@@ -11,6 +11,7 @@
 # VANTAGE_KEEP_SHOTS=DIR keeps the two screenshots as DIR/vantage-landmarks.png and
 # DIR/vantage-verification.png.
 set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/first_frame.sh"
 vantage=$1
 check=$2
 track=$3
@@ -33,16 +34,9 @@ read -r roll pitch azimuth theta_tw theta_sv panorama < <("$check" mounting "$wo
 "$vantage" "$work/project.json" --ready-file "$work/ready" --shot-prefix "$work/shot" \
   >"$work/vantage.log" 2>&1 &
 pid=$!
-for _ in $(seq 1 600); do
-  [ -f "$work/ready" ] && break
-  kill -0 "$pid" 2>/dev/null || { cat "$work/vantage.log"; echo "vantage exited early"; exit 1; }
-  sleep 0.1
-done
-[ -f "$work/ready" ] || { cat "$work/vantage.log"; echo "no frame within 60 s"; exit 1; }
+wait_for_first_frame
 read -r _ image_x image_y scale <"$work/ready"
 
-win=$(xdotool search --sync --name "Vantage" | head -n 1)
-xdotool windowfocus --sync "$win" || true
 sleep 0.5
 press() { xdotool key --delay 150 "$@"; }
 press space  # capture during the 60 s hold

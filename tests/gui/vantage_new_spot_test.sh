@@ -8,6 +8,7 @@
 #   vantage_new_spot_test.sh VANTAGE_EXE CHECK_EXE PANORAMA
 # VANTAGE_KEEP_SHOTS=DIR keeps the dialog's screenshot as DIR/vantage-new-spot.png.
 set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/first_frame.sh"
 vantage=$1
 check=$2
 panorama=$3
@@ -25,14 +26,7 @@ export XDG_STATE_HOME="$work/state"
 # the image view draws a 640 x 480 image, the new spot's size too.
 "$vantage" --ready-file "$work/ready" --shot-prefix "$work/shot" >"$work/vantage.log" 2>&1 &
 pid=$!
-for _ in $(seq 1 600); do
-  [ -f "$work/ready" ] && break
-  kill -0 "$pid" 2>/dev/null || { cat "$work/vantage.log"; echo "vantage exited early"; exit 1; }
-  sleep 0.1
-done
-[ -f "$work/ready" ] || { cat "$work/vantage.log"; echo "no frame within 60 s"; exit 1; }
-win=$(xdotool search --sync --name "Vantage" | head -n 1)
-xdotool windowfocus --sync "$win" || true
+wait_for_first_frame
 xdotool mousemove --window "$win" 1100 790  # off the image: no loupe in the screenshot
 sleep 0.5
 

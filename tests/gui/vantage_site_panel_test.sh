@@ -8,6 +8,7 @@
 #   vantage_site_panel_test.sh VANTAGE_EXE CHECK_EXE MODEL
 # VANTAGE_KEEP_SHOTS=DIR keeps the panel's screenshot as DIR/vantage-site-panel.png.
 set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/first_frame.sh"
 vantage=$1
 check=$2
 model=$3
@@ -26,14 +27,7 @@ cp "$model" "$work/models/second.gltf"
 "$vantage" "$work/project.json" --ready-file "$work/ready" --shot-prefix "$work/shot" \
   >"$work/vantage.log" 2>&1 &
 pid=$!
-for _ in $(seq 1 600); do
-  [ -f "$work/ready" ] && break
-  kill -0 "$pid" 2>/dev/null || { cat "$work/vantage.log"; echo "vantage exited early"; exit 1; }
-  sleep 0.1
-done
-[ -f "$work/ready" ] || { cat "$work/vantage.log"; echo "no frame within 60 s"; exit 1; }
-win=$(xdotool search --sync --name "Vantage" | head -n 1)
-xdotool windowfocus --sync "$win" || true
+wait_for_first_frame
 xdotool mousemove --window "$win" 1100 790  # off the image: no loupe in the screenshot
 sleep 0.5
 

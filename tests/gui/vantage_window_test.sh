@@ -5,6 +5,7 @@
 # screenshot of the calibrated demo.
 #   vantage_window_test.sh VANTAGE_EXE CHECK_EXE
 set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/first_frame.sh"
 vantage=$1
 check=$2
 work=$(mktemp -d)
@@ -19,15 +20,8 @@ export XDG_STATE_HOME="$work/state"
 "$check" prepare "$work"
 "$vantage" "$work/project.json" --ready-file "$work/ready" >"$work/vantage.log" 2>&1 &
 pid=$!
-for _ in $(seq 1 600); do
-  [ -f "$work/ready" ] && break
-  kill -0 "$pid" 2>/dev/null || { cat "$work/vantage.log"; echo "vantage exited early"; exit 1; }
-  sleep 0.1
-done
-[ -f "$work/ready" ] || { cat "$work/vantage.log"; echo "no frame within 60 s"; exit 1; }
+wait_for_first_frame
 
-win=$(xdotool search --sync --name "Vantage" | head -n 1)
-xdotool windowfocus --sync "$win" || true
 sleep 0.5
 xdotool key --delay 150 space       # capture during the 60 s hold
 sleep 0.5
