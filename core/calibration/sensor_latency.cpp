@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/sensor/sensor_track.h"
+#include "core/util/message_text.h"
 
 namespace vantage {
 
@@ -118,12 +119,6 @@ double bestLagMs(const std::vector<double>& lagsMs, const std::vector<double>& c
 
 int64_t msToNs(double ms) { return static_cast<int64_t>(std::llround(ms * 1e6)); }
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 std::string SensorLatencyOptions::check() const {
@@ -202,7 +197,7 @@ SensorLatencyEstimate estimateSensorLatency(const Recording& recording,
   out.pairsUsed = static_cast<int>(pairs.size());
   if (pairs.size() < 3 * kJackknifeBlocks) {
     out.why = "only " + std::to_string(pairs.size()) + " of " + std::to_string(out.pairsLookedAt) +
-              " frame pairs show the head turning (at least " + fmt(options.minShiftPx) +
+              " frame pairs show the head turning (at least " + numberText(options.minShiftPx) +
               " px over " + std::to_string(gap) +
               " frames): turn the head, starting and stopping, over the part of the recording used";
     return out;
@@ -262,7 +257,7 @@ SensorLatencyEstimate estimateSensorLatency(const Recording& recording,
 
   const bool atEdge = std::abs(out.latencyMs) >= options.searchMs - options.stepMs;
   if (atEdge) {
-    out.why = "the best lag is at the edge of the search (" + fmt(out.latencyMs) +
+    out.why = "the best lag is at the edge of the search (" + numberText(out.latencyMs) +
               " ms): widen the search, or the sensor and camera clocks disagree by more";
     return out;
   }
