@@ -87,7 +87,7 @@ int run(int argc, char** argv) {
       "and an orientation sensor, and sends the corrected orientation at the sensor's rate "
       "(docs/field-runtime.md)."};
   FieldSessionOptions o;
-  std::string layoutName = "quat-wxyz", modeName, scoreName, recordFrames = "avi";
+  std::string layoutName = "quat-wxyz", modeName, scoreName, recordFrames = "png";
   bool status = false, quiet = false, bench = false;
   int baud = 115200;
   double sensorTimeoutMs = 200, cameraTimeoutMs = 1000;
@@ -110,8 +110,9 @@ int run(int argc, char** argv) {
   app.add_option("--pose-out", o.poseOutputs,
                  "Where poses go: udp://HOST:PORT, or - for standard output (repeatable)");
   app.add_option("--record", o.recordDir, "Write what comes in as a recording to this folder");
-  app.add_option("--record-frames", recordFrames, "Frame storage of the recording")
-      ->check(CLI::IsMember({"avi", "png"}))
+  app.add_option("--record-frames", recordFrames,
+                 "Frame storage of the recording: png (lossless) or avi (MJPG, lossy)")
+      ->check(CLI::IsMember({"png", "avi"}))
       ->capture_default_str();
   app.add_option("--mode", modeName, "Correction mode (default: the site's)")
       ->check(CLI::IsMember({"paper", "full"}));

@@ -46,8 +46,13 @@ int run(int argc, char** argv) {
       ->required();
   app.add_option("--out", outDir, "Output folder (must not exist or be empty)");
   sim.add(app, /*withCamera=*/true);
-  app.add_option("--frames", frames, "Frame storage")
+  app.add_option("--frames", frames, "Frame storage: png (lossless) or avi (MJPG, lossy)")
       ->check(CLI::IsMember({"png", "avi"}))
+      ->capture_default_str();
+  RecordingWriterOptions writerOptions;
+  app.add_option("--png-threads", writerOptions.pngThreads,
+                 "Threads encoding PNG frames (0: in the simulator's thread)")
+      ->check(CLI::Range(0, 64))
       ->capture_default_str();
   app.add_flag("--bench", bench,
                "Print the speed achieved; writes only when --out is given as well");
@@ -77,7 +82,9 @@ int run(int argc, char** argv) {
   const FrameStorage storage =
       frames == "avi" ? FrameStorage::kMjpgAvi : FrameStorage::kPngSequence;
   std::unique_ptr<RecordingWriter> writer;
-  if (write) writer = std::make_unique<RecordingWriter>(outDir, simulator.recordingMeta(storage));
+  if (write)
+    writer =
+        std::make_unique<RecordingWriter>(outDir, simulator.recordingMeta(storage), writerOptions);
 
   cli::Progress progress("vantage-sim", simulator.frameCount(), simulator.fps());
   std::vector<double> renderMs, stepMs, writeMs;
@@ -111,7 +118,11 @@ int run(int argc, char** argv) {
         static_cast<double>(done) / wallSec, static_cast<double>(done) / o.fps / wallSec);
     std::printf("median per frame: render %.3f ms, whole step %.3f ms", median(renderMs),
                 median(stepMs));
-    if (writer) std::printf(", writing (%s) %.3f ms", frames.c_str(), median(writeMs));
+    if (writer && storage == FrameStorage::kPngSequence)
+      std::printf(", handing to the writer (png on %d threads, waits included) %.3f ms",
+                  writerOptions.pngThreads, median(writeMs));
+    else if (writer)
+      std::printf(", writing (%s) %.3f ms", frames.c_str(), median(writeMs));
     std::printf("\n");
   }
   if (writer) {

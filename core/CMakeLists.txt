@@ -84,6 +84,8 @@ add_library(vantage_runtime SHARED
   io/live_source.cpp
   io/live_source.h
   io/live_source_error.h
+  io/png_frame_writer.cpp
+  io/png_frame_writer.h
   io/recording.cpp
   io/recording.h
   io/sensor_input.cpp

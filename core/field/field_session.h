@@ -29,9 +29,9 @@ struct FieldSessionOptions {
   CameraFeedOptions camera;
   std::string sensor;  // "udp://ADDR:PORT" or "serial:/dev/ttyX" (openSensorInput)
   SensorInputOptions sensorInput;
-  std::vector<std::string> poseOutputs;  // "udp://HOST:PORT" or "-" (PoseOutput)
-  std::string recordDir;                 // empty: no recording
-  FrameStorage recordStorage = FrameStorage::kMjpgAvi;
+  std::vector<std::string> poseOutputs;                     // "udp://HOST:PORT" or "-" (PoseOutput)
+  std::string recordDir;                                    // empty: no recording
+  FrameStorage recordStorage = FrameStorage::kPngSequence;  // lossless
   FieldRuntimeOptions runtime;
   // Without sensor samples, a pose (held, flagged sensor_silent) goes out this often.
   int heartbeatMs = 100;

@@ -451,16 +451,11 @@ void requireRegularFile(const fs::path& path, const std::string& name, size_t ma
   }
 }
 
-// A PNG frame's header against the camera, before it is decoded: the camera's size, 8-bit,
-// grey or colour. True for a colour frame (read converted to grey).
-bool checkPngFrameHeader(const fs::path& path, const std::string& name,
+// A PNG frame's header (in `bytes`, the file or its start) against the camera, before it is
+// decoded: the camera's size, 8-bit, grey or colour. True for a colour frame (read converted
+// to grey).
+bool checkPngHeaderBytes(std::string_view bytes, const std::string& name,
                          const CameraIntrinsics& cam) {
-  std::string bytes;
-  try {
-    bytes = readFilePrefix(path.string(), kMaxPngBytes, 64);  // the IHDR chunk ends at 33
-  } catch (const FileReadError& e) {
-    fail(name, e.reason());
-  }
   std::string why;
   const std::optional<ImageHeader> h = readImageHeader(bytes, &why);
   if (!h) fail(name, why);
@@ -472,6 +467,43 @@ bool checkPngFrameHeader(const fs::path& path, const std::string& name,
   if (h->bitDepth != 8 || (h->channels != 1 && h->channels != 3))
     fail(name, "expected an 8-bit grey image, got " + describeImage(*h));
   return h->channels == 3;
+}
+
+bool checkPngFrameHeader(const fs::path& path, const std::string& name,
+                         const CameraIntrinsics& cam) {
+  std::string bytes;
+  try {
+    bytes = readFilePrefix(path.string(), kMaxPngBytes, 64);  // the IHDR chunk ends at 33
+  } catch (const FileReadError& e) {
+    fail(name, e.reason());
+  }
+  return checkPngHeaderBytes(bytes, name, cam);
+}
+
+// A whole PNG frame file: header checked, then decoded. A PNG ends with an empty IEND chunk
+// (PNG spec 11.2.5); without it the file was cut short, which is said before decoding.
+cv::Mat readPngFrame(const fs::path& path, const std::string& name, const CameraIntrinsics& cam) {
+  std::string bytes;
+  try {
+    bytes = readFileBounded(path.string(), kMaxPngBytes);
+  } catch (const FileReadError& e) {
+    fail(name, e.reason());
+  }
+  checkPngHeaderBytes(bytes, name, cam);
+  static constexpr std::string_view kIend("\0\0\0\0IEND\xAE\x42\x60\x82", 12);
+  if (bytes.size() < 33 + kIend.size() ||
+      std::string_view(bytes).substr(bytes.size() - kIend.size()) != kIend)
+    fail(name, "cut short: " + std::to_string(bytes.size()) +
+                   " bytes without the IEND chunk that ends a PNG (the file was truncated)");
+  cv::Mat image;
+  try {
+    image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data()),
+                         cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    fail(name, std::string("cannot be decoded: ") + e.what());
+  }
+  if (image.empty()) fail(name, "cannot be decoded (corrupt PNG data)");
+  return checkedFrame(image, name, cam);
 }
 
 // The video's frame size against the camera, before a frame is decoded.
@@ -661,7 +693,8 @@ struct RecordingWriter::Impl {
   fs::path dir;
   RecordingMeta meta;
   std::optional<CsvWriter> frames, sensor, truth;
-  cv::VideoWriter video;
+  std::unique_ptr<PngFrameWriter> pngs;  // storage "png"
+  cv::VideoWriter video;                 // storage "avi"
   int64_t frameCount = 0, sensorCount = 0, truthCount = 0;
   std::optional<int64_t> lastFrameT, lastSensorT, lastTruthT;
   bool finished = false;
@@ -672,9 +705,13 @@ struct RecordingWriter::Impl {
   }
 };
 
-RecordingWriter::RecordingWriter(const std::string& dir, const RecordingMeta& meta)
+RecordingWriter::RecordingWriter(const std::string& dir, const RecordingMeta& meta,
+                                 const RecordingWriterOptions& options)
     : impl_(std::make_unique<Impl>()) {
   checkMetaForWriting(meta);
+  if (options.pngThreads < 0 || options.pngThreads > 64)
+    fail("RecordingWriter: options.pngThreads",
+         "must be 0 to 64, got " + std::to_string(options.pngThreads));
   Impl& w = *impl_;
   w.dir = dir;
   w.meta = meta;
@@ -695,6 +732,7 @@ RecordingWriter::RecordingWriter(const std::string& dir, const RecordingMeta& me
   if (w.meta.storage == FrameStorage::kPngSequence) {
     fs::create_directory(w.dir / kFramesDir, ec);
     if (ec) fail("RecordingWriter: " + (w.dir / kFramesDir).string(), "cannot create the folder");
+    w.pngs = std::make_unique<PngFrameWriter>(w.dir / kFramesDir, options.pngThreads);
   } else {
     const cv::Size size(w.meta.camera.width, w.meta.camera.height);
     w.video.open((w.dir / kFramesAvi).string(), cv::CAP_FFMPEG,
@@ -729,20 +767,12 @@ void RecordingWriter::addFrame(int64_t tNs, const cv::Mat& image) {
     fail(where, "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                     ", the camera is " + std::to_string(w.meta.camera.width) + "x" +
                     std::to_string(w.meta.camera.height));
-  if (w.meta.storage == FrameStorage::kPngSequence) {
-    const fs::path dest = w.dir / kFramesDir / pngName(w.frameCount);
-    // The .png extension selects the encoder; the rename makes each frame appear whole.
-    const fs::path tmp = w.dir / kFramesDir / ("tmp-" + pngName(w.frameCount));
-    bool ok = false;
+  if (w.pngs) {
     try {
-      ok = cv::imwrite(tmp.string(), image);
-    } catch (const cv::Exception& e) {
-      fail(where, std::string("cannot write ") + tmp.string() + ": " + e.what());
+      w.pngs->write(pngName(w.frameCount), image);
+    } catch (const RecordingError& e) {
+      fail(where, e.what());  // this frame's failure or an earlier one's, naming its file
     }
-    if (!ok) fail(where, "cannot write " + tmp.string());
-    std::error_code ec;
-    fs::rename(tmp, dest, ec);
-    if (ec) fail(where, "cannot rename to " + dest.string() + ": " + ec.message());
   } else {
     w.video.write(image);
   }
@@ -803,6 +833,13 @@ void RecordingWriter::add(const SourceStep& step) {
 void RecordingWriter::finish() {
   Impl& w = *impl_;
   if (w.finished) return;
+  if (w.pngs) {
+    try {
+      w.pngs->finish();
+    } catch (const RecordingError& e) {
+      fail("RecordingWriter: finish", e.what());
+    }
+  }
   if (w.video.isOpened()) w.video.release();
   w.frames->close();
   w.sensor->close();
@@ -981,14 +1018,7 @@ struct FrameReader::Impl {
       const std::string rel = pngRelPath(index);
       std::error_code ec;
       if (!fs::exists(dir / rel, ec)) fail(rel, "missing");
-      checkPngFrameHeader(dir / rel, rel, camera);
-      cv::Mat image;
-      try {
-        image = cv::imread((dir / rel).string(), cv::IMREAD_UNCHANGED);
-      } catch (const cv::Exception& e) {
-        fail(rel, std::string("cannot be read: ") + e.what());
-      }
-      return checkedFrame(image, rel, camera);
+      return readPngFrame(dir / rel, rel, camera);
     }
     const std::string name = std::string(kFramesAvi) + " frame " + std::to_string(index);
     if (nextVideoIndex < 0) {

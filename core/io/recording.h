@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/io/png_frame_writer.h"
 #include "core/sensor/source.h"
 
 namespace vantage {
@@ -53,15 +54,24 @@ struct RecordingMeta {
   bool complete = false;  // set only by RecordingWriter::finish()
 };
 
+struct RecordingWriterOptions {
+  // Threads that encode PNG frames while addFrame returns (core/io/png_frame_writer.h); 0
+  // encodes each frame in addFrame's caller. Default: one per core, at most 4.
+  int pngThreads = defaultPngThreads();
+};
+
 // Writes a recording. The folder must not exist or be empty. meta.json says
 // "complete": false until finish() succeeds, so an interrupted recording is never taken for
-// a finished one. Rows are streamed to disk as they come (nothing is held in memory), each
-// PNG frame is written under a temporary name and renamed, so a crash leaves whole frames.
-// Bad input (time not strictly increasing per stream, wrong image size or type, non-finite
-// or non-unit quaternion, calls after finish()) throws RecordingError.
+// a finished one. Rows are streamed to disk as they come (nothing is held in memory but the
+// few PNG frames waiting for an encoder thread), each PNG frame is written under a temporary
+// name and renamed, so a crash leaves whole frames. Bad input (time not strictly increasing
+// per stream, wrong image size or type, non-finite or non-unit quaternion, calls after
+// finish()) throws RecordingError; so does a PNG frame that could not be written, from the
+// addFrame or finish() after it.
 class RecordingWriter {
  public:
-  RecordingWriter(const std::string& dir, const RecordingMeta& meta);
+  RecordingWriter(const std::string& dir, const RecordingMeta& meta,
+                  const RecordingWriterOptions& options = {});
   ~RecordingWriter();  // without finish(): files closed, meta.json keeps "complete": false
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
@@ -72,8 +82,9 @@ class RecordingWriter {
   // Frame, its sensor samples and truth. The writer numbers frames itself 0, 1, ...;
   // step.frameIndex is not checked.
   void add(const SourceStep& step);
-  // Flushes and closes everything, then replaces meta.json (temporary file + rename) with
-  // "complete": true and the row counts. A second call does nothing.
+  // Waits for the PNG frames, flushes and closes everything, then replaces meta.json
+  // (temporary file + rename) with "complete": true and the row counts. A second call does
+  // nothing.
   void finish();
 
   int64_t frameCount() const;  // frames added so far

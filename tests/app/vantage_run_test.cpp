@@ -177,6 +177,7 @@ TEST_F(VantageRunLoopback, PosesMatchTheTruthAsTheReplayDoesAndTheRecordingRepla
   // The recording of the session: complete, and vantage-track replays it.
   const Recording recorded = Recording::open(rec.string());
   EXPECT_EQ(recorded.meta().source, "vantage-run");
+  EXPECT_EQ(recorded.meta().storage, FrameStorage::kPngSequence);  // the lossless default
   EXPECT_EQ(recorded.sensor().size(), samples.size());
   EXPECT_GT(recorded.frameCount(), drift.frameCount() * 9 / 10);
   EXPECT_NEAR(recorded.meta().sensorRateHz, 250.0, 1.0);

@@ -46,6 +46,7 @@ vantage_add_test(core/runtime registration_error runtime/registration_error_test
 
 # io/
 vantage_add_test(core/io recording io/recording_test.cpp)
+vantage_add_test(core/io png_frame_writer io/png_frame_writer_test.cpp)
 vantage_add_test(core/io dataset_import io/dataset_import_test.cpp)
 vantage_add_test(core/io camera_import io/camera_import_test.cpp)
 vantage_add_test(core/io live_source io/live_source_test.cpp)

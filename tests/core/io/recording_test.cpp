@@ -163,6 +163,79 @@ TEST(Recording, PngRoundTripKeepsEverything) {
   EXPECT_FALSE(fs::exists(dir / "meta.json.tmp"));
 }
 
+// Grey noise, seeded: PNG's hardest content, and a frame read in the wrong place shows.
+cv::Mat noiseImage(unsigned seed, int width = 64, int height = 48) {
+  cv::Mat m(height, width, CV_8UC1);
+  cv::RNG rng(seed);
+  rng.fill(m, cv::RNG::UNIFORM, 0, 256);
+  return m;
+}
+
+// PNG frames are encoded on several threads by default; whatever the threads, every frame
+// reads back exactly, in its place, and each file is what the single-threaded writer (and
+// so every earlier recording) holds: cv::imwrite's default PNG.
+TEST(Recording, PngFramesAreExactOnEveryThreadCountAndAsBefore) {
+  for (const int threads : {0, 2, 4}) {
+    TempDir tmp;
+    const fs::path dir = tmp / "rec";
+    RecordingWriterOptions options;
+    options.pngThreads = threads;
+    {
+      RecordingWriter writer(dir.string(), smallMeta(FrameStorage::kPngSequence), options);
+      for (int64_t i = 0; i < 40; ++i)
+        writer.addFrame(frameTime(i), noiseImage(static_cast<unsigned>(i)));
+      writer.finish();
+    }
+    const Recording rec = Recording::open(dir.string());
+    ASSERT_EQ(rec.frameCount(), 40);
+    EXPECT_EQ(readJson(dir / "meta.json")["frames"]["storage"], "png");
+    FrameReader reader(rec);
+    for (int64_t i = 0; i < 40; ++i) {
+      const cv::Mat expected = noiseImage(static_cast<unsigned>(i));
+      EXPECT_EQ(cv::norm(reader.read(i), expected, cv::NORM_INF), 0.0) << threads << " " << i;
+      const fs::path old = tmp / "old.png";
+      ASSERT_TRUE(cv::imwrite(old.string(), expected));
+      char name[32];
+      std::snprintf(name, sizeof name, "frames/%06lld.png", static_cast<long long>(i));
+      EXPECT_EQ(test::readText(dir / name), test::readText(old)) << threads << " " << i;
+    }
+  }
+}
+
+TEST(RecordingWriter, RefusesABadThreadCount) {
+  TempDir tmp;
+  RecordingWriterOptions options;
+  options.pngThreads = -1;
+  try {
+    RecordingWriter((tmp / "rec").string(), smallMeta(FrameStorage::kPngSequence), options);
+    FAIL() << "accepted";
+  } catch (const RecordingError& e) {
+    EXPECT_STREQ(e.what(), "RecordingWriter: options.pngThreads: must be 0 to 64, got -1");
+  }
+}
+
+// A frame the encoder threads could not write fails the recording: a later addFrame or
+// finish() says which file, and meta.json never says complete.
+TEST(RecordingWriter, AFrameThatCannotBeWrittenFailsTheRecording) {
+  TempDir tmp;
+  const fs::path dir = tmp / "rec";
+  std::string error;
+  {
+    RecordingWriter writer(dir.string(), smallMeta(FrameStorage::kPngSequence));
+    fs::create_directory(dir / "frames" / "tmp-000003.png");  // the frame's temporary name
+    try {
+      for (int64_t i = 0; i < 30; ++i) writer.addFrame(frameTime(i), frameImage(i));
+      writer.finish();
+    } catch (const RecordingError& e) {
+      error = e.what();
+    }
+    EXPECT_THROW(writer.finish(), RecordingError);
+  }
+  EXPECT_THAT(error, HasSubstr("frames/tmp-000003.png: cannot create: "));
+  EXPECT_THAT(error, ::testing::StartsWith("RecordingWriter: "));
+  EXPECT_EQ(readJson(dir / "meta.json")["complete"], false);
+}
+
 TEST(Recording, QuaternionsAreWrittenWithNonNegativeWAndReadBackExactly) {
   TempDir tmp;
   const fs::path dir = tmp / "rec";
@@ -610,6 +683,35 @@ TEST_F(RecordingBadInput, FrameFilesAgainstFramesCsv) {
   test::writeText(file("frames/000004.png"), png.substr(0, 40));
   EXPECT_EQ(openError(dir()), "(no error)");
   EXPECT_THROW(Recording::open(dir().string()).readFrame(4), RecordingError);
+}
+
+// A PNG cut short (a copy interrupted, a full disk) is named as such before it is decoded;
+// one with damaged data inside is refused by the decoder. Neither crashes.
+TEST_F(RecordingBadInput, TruncatedAndCorruptPngFrames) {
+  const std::string png = test::readText(file("frames/000003.png"));
+  const std::string size = std::to_string(png.size() / 2);
+  test::writeText(file("frames/000003.png"), png.substr(0, png.size() / 2));
+  EXPECT_EQ(openError(dir()), "(no error)");  // open() reads the headers only
+  const Recording rec = Recording::open(dir().string());
+  EXPECT_EQ(cv::norm(rec.readFrame(2), frameImage(2), cv::NORM_INF), 0.0);
+  try {
+    rec.readFrame(3);
+    FAIL() << "read";
+  } catch (const RecordingError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "frames/000003.png: cut short: " + size +
+                  " bytes without the IEND chunk that ends a PNG (the file was truncated)");
+  }
+  // Frame 0 is decoded by open() itself.
+  test::writeText(file("frames/000000.png"), png.substr(0, png.size() - 1));
+  EXPECT_THAT(openError(dir()), HasSubstr("frames/000000.png: cut short: "));
+  test::writeText(file("frames/000000.png"), png.substr(0, 20));
+  EXPECT_EQ(openError(dir()), "frames/000000.png: PNG header cut short");
+  // Whole, but the compressed pixels damaged (the chunk's CRC no longer matches).
+  std::string damaged = png;
+  for (size_t i = 45; i + 16 < damaged.size(); i += 7) damaged[i] = static_cast<char>(~damaged[i]);
+  test::writeText(file("frames/000000.png"), damaged);
+  EXPECT_EQ(openError(dir()), "frames/000000.png: cannot be decoded (corrupt PNG data)");
 }
 
 TEST_F(RecordingBadInput, CountsInMetaCatchACutFile) {
