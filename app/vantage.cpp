@@ -218,7 +218,7 @@ int main(int argc, char** argv) {
     ImGui::NewFrame();
     const bool shotRequested =
         !shotPrefix.empty() && std::any_of(state.keys.begin(), state.keys.end(), [](const auto& k) {
-          return k.key == GLFW_KEY_F12 && !k.repeat;
+          return k.key == GLFW_KEY_F12 && !k.repeat && !k.release;  // one shot a press
         });
     ui.draw(session, texture.id(), state.keys, &thumbnails, glfwGetTime());
     state.keys.clear();
