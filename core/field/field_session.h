@@ -103,7 +103,6 @@ class FieldSession {
   mutable std::mutex messageMutex_;
   std::vector<std::string> pending_;
   std::atomic<int64_t> frameRefusals_{0};
-  int64_t frameRefusalsReported_ = 0;
   int64_t sensorRefusalsReported_ = 0;
   std::optional<int64_t> lastRefusalMessageNs_, lastFrameMessageNs_;
 

@@ -17,8 +17,10 @@ vantage_add_test(core/util simple_yaml util/simple_yaml_test.cpp)
 vantage_add_test(core/util folder_listing util/folder_listing_test.cpp)
 # GCC 12 reports a false maybe-uninitialized inside libstdc++'s <regex> (std::function in
 # its automaton) at -O1 with the sanitizers; the test's own code is not concerned.
-set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
-                            -Wno-maybe-uninitialized)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(util/svg_plot_test.cpp PROPERTIES COMPILE_OPTIONS
+                              -Wno-maybe-uninitialized)
+endif()
 
 # math/
 vantage_add_test(core/math rotation math/rotation_test.cpp)
