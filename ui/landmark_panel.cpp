@@ -147,7 +147,8 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
     ImGui::SameLine();
     ImGui::TextDisabled("#%d az %.1f el %.1f", lm.id, directionAzimuthDeg(lm.directionC0),
                         directionElevationDeg(lm.directionC0));
-    ImGui::Text("texture %.0f  uniqueness %.2f", lm.quality.texture, lm.quality.uniqueness);
+    ImGui::Text("texture %.0f  uniqueness %.2f, re-acquisition %.2f", lm.quality.texture,
+                lm.quality.uniqueness, lm.quality.reacquisitionUniqueness);
     if (lm.quality.weakTexture || lm.quality.weakUniqueness) {
       ImGui::SameLine();
       ImGui::TextColored(kWarn, "%s%s", lm.quality.weakTexture ? "weak texture " : "",

@@ -31,14 +31,16 @@ struct SiteMatcher {
   CompensatorOptions compensator;  // m, n, score, thresholds, minimum reliable landmarks, mode
 };
 
-// How the tool and the tools capture templates for these matcher settings (N, and m, n and
-// the score for the uniqueness measure).
+// How the tool and the tools capture templates for these matcher settings (N, and m, n, the
+// score and the re-acquisition range for the uniqueness measures).
 inline CaptureOptions captureOptionsOf(const SiteMatcher& matcher) {
   CaptureOptions c;
   c.templateSizePx = matcher.templateSizePx;
   c.searchHalfWidthPx = matcher.compensator.searchHalfWidthPx;
   c.searchHalfHeightPx = matcher.compensator.searchHalfHeightPx;
   c.score = matcher.compensator.match.score;
+  c.reacquireHalfRangePx =
+      matcher.compensator.reacquire ? matcher.compensator.reacquireHalfRangePx : 0;
   return c;
 }
 

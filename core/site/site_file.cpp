@@ -769,6 +769,9 @@ void readLandmarks(const Node& arr, std::optional<int> n, std::vector<Landmark>&
     if (const Node q = l.object("quality")) {
       if (auto v = q.number("texture")) lm.quality.texture = *v;
       if (auto v = q.number("uniqueness")) lm.quality.uniqueness = *v;
+      // Optional: sites written before it was judged.
+      if (auto v = q.get("reacquisition_uniqueness", false).asNumber())
+        lm.quality.reacquisitionUniqueness = *v;
       if (auto v = q.boolean("weak_texture")) lm.quality.weakTexture = *v;
       if (auto v = q.boolean("weak_uniqueness")) lm.quality.weakUniqueness = *v;
     }
@@ -1211,6 +1214,8 @@ class Writer {
     ojson qu = ojson::object();
     qu["texture"] = num(ptr + "/quality/texture", lm.quality.texture);
     qu["uniqueness"] = num(ptr + "/quality/uniqueness", lm.quality.uniqueness);
+    qu["reacquisition_uniqueness"] =
+        num(ptr + "/quality/reacquisition_uniqueness", lm.quality.reacquisitionUniqueness);
     qu["weak_texture"] = lm.quality.weakTexture;
     qu["weak_uniqueness"] = lm.quality.weakUniqueness;
     l["quality"] = qu;

@@ -35,10 +35,20 @@ std::vector<SiteWarning> siteWarnings(const Site& site) {
       out.push_back({at, nameOf(lm) + format(": weak texture (%.1f, below %.0f): mostly noise, "
                                              "haze or sky, its matches will be noisy",
                                              lm.quality.texture, kWeakTextureBelow)});
-    if (lm.quality.weakUniqueness)
-      out.push_back({at, nameOf(lm) + format(": weak uniqueness (%.2f): something alike lies "
-                                             "within its search window, it may match that",
-                                             lm.quality.uniqueness)});
+    if (lm.quality.weakUniqueness) {
+      const double weakBelow = weakUniquenessBelow(site.matcher.compensator.match.score);
+      if (lm.quality.uniqueness < weakBelow || !(lm.quality.reacquisitionUniqueness < weakBelow))
+        out.push_back({at, nameOf(lm) + format(": weak uniqueness (%.2f): something alike lies "
+                                               "within its search window, it may match that",
+                                               lm.quality.uniqueness)});
+      else
+        out.push_back(
+            {at, nameOf(lm) + format(": weak uniqueness over the re-acquisition range (%.2f): "
+                                     "something alike (a window of a grid?) lies within +-%d "
+                                     "px, a re-acquisition may take that",
+                                     lm.quality.reacquisitionUniqueness,
+                                     site.matcher.compensator.reacquireHalfRangePx)});
+    }
   }
   const int minReliable = site.matcher.compensator.minReliable;
   if (azimuths.empty()) {

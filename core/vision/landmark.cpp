@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 namespace vantage {
 
@@ -11,6 +12,30 @@ namespace {
 constexpr double kMinHorizontalNorm = 0.14;  // sin(8 deg)
 // Half range of the window over which a template's uniqueness is judged.
 constexpr int kUniquenessHalfRangePx = 16;
+
+// The re-acquisition range is judged at half resolution (a quarter of the work of the full
+// one, which would be 9 times the cost of the rest of a capture); shrunk by this step until
+// the wide patch fits in the frame.
+constexpr int kReacquisitionShrinkStepPx = 10;
+
+// Uniqueness of a landmark's template over +-halfRangePx around its capture point, at half
+// resolution; nullopt when not even the search window's range fits in the frame.
+std::optional<double> reacquisitionUniqueness(const cv::Mat& frame, const PinholeCamera& camera,
+                                              const TangentFrame& tangent, const Mat3& R_VW,
+                                              const cv::Mat& tmpl, int halfRangePx,
+                                              int minHalfRangePx, MatchScore score) {
+  cv::Mat wide;
+  for (int r = halfRangePx; r > minHalfRangePx; r -= kReacquisitionShrinkStepPx) {
+    const int even = r - r % 2;  // keeps the capture point on a half-resolution placement
+    const cv::Size size(tmpl.cols + 2 * even, tmpl.rows + 2 * even);
+    if (!sampleLandmarkPatch(frame, camera, tangent, R_VW, size, wide)) continue;
+    cv::Mat tmplHalf, wideHalf;
+    cv::pyrDown(tmpl, tmplHalf);
+    cv::pyrDown(wide, wideHalf);
+    return assessTemplate(tmplHalf, wideHalf, score).uniqueness;
+  }
+  return std::nullopt;
+}
 
 }  // namespace
 
@@ -87,6 +112,15 @@ std::optional<Landmark> captureLandmark(const cv::Mat& frame, const PinholeCamer
   if (!sampleLandmarkPatch(frame, camera, *tangent, R_VW, wide, target))
     return fail("the search window does not fit inside the image there");
   lm.quality = assessTemplate(lm.tmpl, target, options.score);
+  const int nearHalfRangePx = (wide.width - n) / 2;
+  if (options.reacquireHalfRangePx > nearHalfRangePx) {
+    if (auto u =
+            reacquisitionUniqueness(frame, camera, *tangent, R_VW, lm.tmpl,
+                                    options.reacquireHalfRangePx, nearHalfRangePx, options.score)) {
+      lm.quality.reacquisitionUniqueness = *u;
+      if (*u < weakUniquenessBelow(options.score)) lm.quality.weakUniqueness = true;
+    }
+  }
   return lm;
 }
 

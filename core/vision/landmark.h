@@ -73,6 +73,10 @@ struct CaptureOptions {
   int searchHalfWidthPx = 5;   // m, for the uniqueness measure
   int searchHalfHeightPx = 3;  // n
   MatchScore score = MatchScore::kSsd;
+  // The runtime's re-acquisition range (CompensatorOptions::reacquireHalfRangePx): a
+  // look-alike within it can take a re-acquisition, so uniqueness is judged over it as well
+  // (TemplateQuality::reacquisitionUniqueness). 0: not judged.
+  int reacquireHalfRangePx = 50;
 };
 
 // Paper 3.3: captures a landmark's template from a frame whose orientation R_VW is known

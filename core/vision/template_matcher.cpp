@@ -821,8 +821,7 @@ TemplateQuality assessTemplate(const cv::Mat& tmpl, const cv::Mat& targetAroundC
   similarityMap(targetAroundCapture, tmpl, all, score, s);
   if (s.tmpl.scaledVariance() > 0) q.uniqueness = uniquenessOf(s.similarity, all, score);
   q.weakTexture = q.texture < kWeakTextureBelow;
-  q.weakUniqueness = q.uniqueness < (score == MatchScore::kSsd ? kWeakUniquenessBelowSsd
-                                                               : kWeakUniquenessBelowZncc);
+  q.weakUniqueness = q.uniqueness < weakUniquenessBelow(score);
   return q;
 }
 

@@ -66,6 +66,9 @@ struct TemplateQuality {
   double texture = 0.0;     // mean squared gradient magnitude, grey levels^2 per px
   double uniqueness = 0.0;  // 1 - best similarity found away from the true peak in the
                             // target: 0 = a copy nearby, 1 = nothing alike
+  // The same over the runtime's re-acquisition range, at half resolution (captureLandmark);
+  // 1 where it was not judged. A window grid's next window is here, not in the target.
+  double reacquisitionUniqueness = 1.0;
   bool weakTexture = false;
   bool weakUniqueness = false;
 };
@@ -92,6 +95,9 @@ constexpr double kMainLobeLevelZncc = 0.5;
 // itself pass the default MatchOptions::minSimilarity (0.6 = 2 * 0.8 - 1).
 constexpr double kWeakUniquenessBelowSsd = 0.4;
 constexpr double kWeakUniquenessBelowZncc = 0.2;
+inline double weakUniquenessBelow(MatchScore score) {
+  return score == MatchScore::kSsd ? kWeakUniquenessBelowSsd : kWeakUniquenessBelowZncc;
+}
 
 // Quality of a template against a target of any size larger than the template, centred on
 // its own capture point (the runtime's search window, or a wider one for the selector).

@@ -141,7 +141,7 @@ Site makeSite(int n, int landmarks, unsigned seed) {
     lm.captureRollDeg = r.uniform(-30, 30);
     lm.captureR_VW = r.rotation();
     lm.captureTNs = static_cast<int64_t>(r.uniform(0, 9e18));
-    lm.quality = {r.uniform(0, 5000), r.uniform(0, 1), i % 2 == 0, i % 3 == 0};
+    lm.quality = {r.uniform(0, 5000), r.uniform(0, 1), r.uniform(0, 1), i % 2 == 0, i % 3 == 0};
     lm.enabled = i % 4 != 3;
     s.landmarks.push_back(lm);
   }
@@ -211,6 +211,7 @@ void expectSameSite(const Site& a, const Site& b) {
     EXPECT_EQ(la.captureTNs, lb.captureTNs);
     EXPECT_EQ(la.quality.texture, lb.quality.texture);
     EXPECT_EQ(la.quality.uniqueness, lb.quality.uniqueness);
+    EXPECT_EQ(la.quality.reacquisitionUniqueness, lb.quality.reacquisitionUniqueness);
     EXPECT_EQ(la.quality.weakTexture, lb.quality.weakTexture);
     EXPECT_EQ(la.quality.weakUniqueness, lb.quality.weakUniqueness);
     EXPECT_EQ(la.enabled, lb.enabled);
@@ -370,6 +371,8 @@ TEST(SiteFile, LoadsTheFixture) {
   EXPECT_EQ(s.landmarks[0].tmpl.at<uint8_t>(1, 2), (2 * 29 + 1 * 17) % 256);
   EXPECT_NEAR(toEuler(s.landmarks[1].captureR_VW).azimuthDeg, -20.0, 1e-12);
   EXPECT_EQ(s.landmarks[1].captureTNs, 1533333333);
+  // Written before the re-acquisition range was judged: not judged.
+  EXPECT_EQ(s.landmarks[0].quality.reacquisitionUniqueness, 1.0);
   ASSERT_EQ(s.models.size(), 1u);
   EXPECT_EQ(s.models[0].path, "models/rooftop.gltf");
   // The fixture's model file is there with its hash.

@@ -72,10 +72,17 @@ TEST(SiteWarnings, WeakLandmarksAreNamed) {
   site.landmarks[2].quality.uniqueness = 0.04;
   site.landmarks[5].quality.weakTexture = true;
   site.landmarks[5].quality.texture = 9.5;
+  // Unique in its search window, not over the re-acquisition range (a window grid).
+  site.landmarks[6].quality.weakUniqueness = true;
+  site.landmarks[6].quality.uniqueness = 0.9;
+  site.landmarks[6].quality.reacquisitionUniqueness = 0.05;
   const std::vector<std::string> w = texts(site);
-  ASSERT_EQ(w.size(), 2u);
+  ASSERT_EQ(w.size(), 3u);
   EXPECT_THAT(w[0], HasSubstr("/landmarks/2: landmark 2 \"lm2\": weak uniqueness (0.04)"));
   EXPECT_THAT(w[1], HasSubstr("/landmarks/5: landmark 5 \"lm5\": weak texture (9.5, below 16)"));
+  EXPECT_THAT(w[2], HasSubstr("/landmarks/6: landmark 6 \"lm6\": weak uniqueness over the "
+                              "re-acquisition range (0.05)"));
+  EXPECT_THAT(w[2], HasSubstr("+-50 px"));
 }
 
 TEST(SiteWarnings, TooFewOrNoLandmarks) {

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
+#include "core/vision/landmark_selector.h"
 #include "tests/core/scene_fixture.h"
 #include "tests/core/test_random.h"
 
@@ -100,6 +103,79 @@ TEST(Landmark, CaptureRefusesWhatCannotWork) {
   ASSERT_TRUE(lm);
   EXPECT_EQ(lm->tmpl.size(), cv::Size(50, 50));
   EXPECT_EQ(lm->tmpl.type(), CV_8UC1);
+}
+
+// A facade of identical windows: one random tile repeated every periodPx, or (periodPx 0) a
+// random texture that never repeats. 640 x 480, the paper camera's frame.
+cv::Mat facade(int periodPx, uint64_t seed) {
+  cv::RNG rng(seed);
+  const int tilePx = periodPx > 0 ? periodPx : 640;
+  cv::Mat tile(tilePx, tilePx, CV_8UC1);
+  rng.fill(tile, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(tile, tile, cv::Size(0, 0), 1.5);
+  cv::Mat frame(480, 640, CV_8UC1);
+  for (int y = 0; y < frame.rows; ++y)
+    for (int x = 0; x < frame.cols; ++x)
+      frame.at<uint8_t>(y, x) = tile.at<uint8_t>(y % tilePx, x % tilePx);
+  return frame;
+}
+
+TEST(Landmark, UniquenessSeesAWindowGridOverTheReacquisitionRange) {
+  // Windows every 36 px: beyond the +-16 px the search-window measure looks at, inside the
+  // runtime's +-50 px re-acquisition range.
+  const PinholeCamera camera(CameraIntrinsics::paperCamera());
+  const Mat3 R = Mat3::Identity();
+  const Vec3 d = landmarkDirection(camera, Vec2(320, 240), R);
+  CaptureOptions options;
+  for (MatchScore score : {MatchScore::kSsd, MatchScore::kZncc}) {
+    SCOPED_TRACE(score == MatchScore::kSsd ? "ssd" : "zncc");
+    options.score = score;
+    const auto grid = captureLandmark(facade(36, 5), camera, R, d, options);
+    ASSERT_TRUE(grid);
+    EXPECT_FALSE(grid->quality.weakTexture);
+    EXPECT_GT(grid->quality.uniqueness, 0.3);  // the search window alone sees no copy
+    EXPECT_LT(grid->quality.reacquisitionUniqueness, 0.1);
+    EXPECT_TRUE(grid->quality.weakUniqueness);
+
+    const auto random = captureLandmark(facade(0, 5), camera, R, d, options);
+    ASSERT_TRUE(random);
+    EXPECT_GT(random->quality.reacquisitionUniqueness, score == MatchScore::kSsd ? 0.6 : 0.3);
+    EXPECT_FALSE(random->quality.weakUniqueness);
+
+    // Not judged: as before the re-acquisition range was looked at.
+    CaptureOptions nearOnly = options;
+    nearOnly.reacquireHalfRangePx = 0;
+    const auto unjudged = captureLandmark(facade(36, 5), camera, R, d, nearOnly);
+    ASSERT_TRUE(unjudged);
+    EXPECT_EQ(unjudged->quality.reacquisitionUniqueness, 1.0);
+    EXPECT_FALSE(unjudged->quality.weakUniqueness);
+  }
+}
+
+TEST(Landmark, ReacquisitionRangeShrinksToWhatFitsNearTheBorder) {
+  // 70 px from the left border: +-50 px does not fit beside a 50 px template, +-40 does and
+  // sees the windows 24 px apart (the search window's +-16 does not).
+  const PinholeCamera camera(CameraIntrinsics::paperCamera());
+  const Mat3 R = Mat3::Identity();
+  const auto lm = captureLandmark(facade(24, 7), camera, R,
+                                  landmarkDirection(camera, Vec2(70, 240), R), CaptureOptions{});
+  ASSERT_TRUE(lm);
+  EXPECT_LT(lm->quality.reacquisitionUniqueness, 0.1);
+  EXPECT_TRUE(lm->quality.weakUniqueness);
+}
+
+TEST(LandmarkSelector, PassesOverAWindowGrid) {
+  // Every corner of the grid has a copy 36 px away: none is offered once the re-acquisition
+  // range is judged; judged over the search window only, the grid's corners were offered.
+  const PinholeCamera camera(CameraIntrinsics::paperCamera());
+  LandmarkSelectorOptions options;
+  const cv::Mat grid = facade(36, 11);
+  EXPECT_TRUE(findLandmarkCandidates(grid, camera, Mat3::Identity(), 0, options).empty());
+  options.capture.reacquireHalfRangePx = 0;
+  EXPECT_FALSE(findLandmarkCandidates(grid, camera, Mat3::Identity(), 0, options).empty());
+  // A texture that never repeats still offers candidates.
+  options.capture.reacquireHalfRangePx = 50;
+  EXPECT_FALSE(findLandmarkCandidates(facade(0, 11), camera, Mat3::Identity(), 0, options).empty());
 }
 
 }  // namespace
