@@ -19,6 +19,8 @@ add_library(vantage_runtime SHARED
   util/bounded_json.h
   util/clock.cpp
   util/clock.h
+  util/json_value.cpp
+  util/json_value.h
   util/confined_path.cpp
   util/confined_path.h
   util/file_lock.cpp

@@ -39,12 +39,12 @@ FieldSession::FieldSession(const FieldSessionOptions& options, MessageSink messa
     meta.sensorRateHz = 0.0;  // measured from the first samples
     meta.source = "vantage-run";
     meta.storage = options_.recordStorage;
-    meta.provenance = {{"tool", "vantage-run"},
-                       {"site", options_.sitePath},
-                       {"camera", camera_->status().name},
-                       {"sensor", sensor_->name()},
-                       {"sensor_layout", options_.sensorInput.layout.name()},
-                       {"clock", "CLOCK_REALTIME in nanoseconds (docs/sensor-stream.md)"}};
+    meta.provenance.get() = {{"tool", "vantage-run"},
+                             {"site", options_.sitePath},
+                             {"camera", camera_->status().name},
+                             {"sensor", sensor_->name()},
+                             {"sensor_layout", options_.sensorInput.layout.name()},
+                             {"clock", "CLOCK_REALTIME in nanoseconds (docs/sensor-stream.md)"}};
     recorder_ = std::make_unique<BackgroundRecordingWriter>(options_.recordDir, meta);
   }
   camera_->start();

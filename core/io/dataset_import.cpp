@@ -560,7 +560,7 @@ ImportReport importEuroc(const std::string& srcDir, const std::string& outDir,
   RecordingWriter writer(outDir, [&] {
     RecordingMeta m = meta;
     m.provenance = prov;
-    m.provenance["notes"] = report.notes;
+    m.provenance.get()["notes"] = report.notes;
     return m;
   }());
   for (const SensorSample& s : sensor) writer.addSensor(s);
@@ -681,7 +681,8 @@ ImportReport importTumPoses(const std::string& tumFile, const std::string& baseD
   prov["time_offset_ns"] = options.timeOffsetNs;
   prov["base_dir"] = baseDir;
   prov["base_source"] = base.meta().source;
-  if (!base.meta().provenance.is_null()) prov["base_provenance"] = base.meta().provenance;
+  if (!base.meta().provenance.get().is_null())
+    prov["base_provenance"] = base.meta().provenance.get();
   prov["notes"] = report.notes;
   meta.provenance = prov;
 

@@ -246,11 +246,11 @@ nlohmann::ordered_json metaToJson(const RecordingMeta& m, bool complete, const i
     sim["theta_TW_deg"] = s.thetaTWDeg;
     sim["panorama"] = s.panorama;
     sim["seed"] = s.seed;
-    sim["sensor_model"] = s.sensorModel.is_null() ? json::object() : s.sensorModel;
-    sim["head_motion"] = s.headMotion.is_null() ? json::object() : s.headMotion;
+    sim["sensor_model"] = s.sensorModel.get().is_null() ? json::object() : s.sensorModel.get();
+    sim["head_motion"] = s.headMotion.get().is_null() ? json::object() : s.headMotion.get();
     j["simulation"] = sim;
   }
-  if (!m.provenance.is_null()) j["provenance"] = m.provenance;
+  if (!m.provenance.get().is_null()) j["provenance"] = m.provenance.get();
   j["conventions"] = {
       {"time", "integer nanoseconds (t_ns), one clock per recording"},
       {"angles", "degrees"},
@@ -372,12 +372,12 @@ void checkMetaForWriting(const RecordingMeta& m) {
         s.R_VS.determinant() <= 0)
       fail(where + ".simulation.R_VS", "not a rotation matrix");
     if (!std::isfinite(s.thetaTWDeg)) fail(where + ".simulation.thetaTWDeg", "not finite");
-    if (!s.sensorModel.is_null() && !s.sensorModel.is_object())
+    if (!s.sensorModel.get().is_null() && !s.sensorModel.get().is_object())
       fail(where + ".simulation.sensorModel", "must be a JSON object (or null)");
-    if (!s.headMotion.is_null() && !s.headMotion.is_object())
+    if (!s.headMotion.get().is_null() && !s.headMotion.get().is_object())
       fail(where + ".simulation.headMotion", "must be a JSON object (or null)");
   }
-  if (!m.provenance.is_null() && !m.provenance.is_object())
+  if (!m.provenance.get().is_null() && !m.provenance.get().is_object())
     fail(where + ".provenance", "must be a JSON object (or null)");
 }
 

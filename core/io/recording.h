@@ -3,7 +3,6 @@
 #pragma once
 
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -11,6 +10,7 @@
 
 #include "core/io/png_frame_writer.h"
 #include "core/sensor/source.h"
+#include "core/util/json_value.h"
 
 namespace vantage {
 
@@ -37,8 +37,8 @@ struct SimulationInfo {
   double thetaTWDeg = 0.0;       // true sensor reference azimuth
   std::string panorama;          // file name of the panorama
   uint64_t seed = 0;
-  nlohmann::json sensorModel;  // the sensor error parameters, as the simulator wrote them
-  nlohmann::json headMotion;   // head-motion parameters
+  JsonValue sensorModel;  // the sensor error parameters, as the simulator wrote them
+  JsonValue headMotion;   // head-motion parameters
 };
 
 struct RecordingMeta {
@@ -50,7 +50,7 @@ struct RecordingMeta {
   std::optional<SimulationInfo> simulation;
   // Free-form JSON object from importers: where the data came from and the frame
   // conversions applied (docs/recording-format.md). Null when there is none.
-  nlohmann::json provenance;
+  JsonValue provenance;
   bool complete = false;  // set only by RecordingWriter::finish()
 };
 

@@ -180,8 +180,8 @@ SimulationInfo Simulator::simulationInfo() const {
   info.panorama =
       options_.panoramaPath.empty() ? panorama_->name() : fileName(options_.panoramaPath);
   info.seed = options_.seed;
-  info.sensorModel = options_.sensor;
-  info.headMotion = options_.head;
+  info.sensorModel = nlohmann::json(options_.sensor);
+  info.headMotion = nlohmann::json(options_.head);
   return info;
 }
 
@@ -193,7 +193,7 @@ RecordingMeta Simulator::recordingMeta(FrameStorage storage) const {
   meta.source = "simulator";
   meta.storage = storage;
   meta.simulation = simulationInfo();
-  meta.provenance = {{"simulator", imagingJson(options_)}};
+  meta.provenance.get() = {{"simulator", imagingJson(options_)}};
   return meta;
 }
 

@@ -140,7 +140,8 @@ TEST_F(VantageSim, WritesARecordingWithTheSimulatorsTruth) {
   ASSERT_TRUE(rec.meta().simulation.has_value());
   EXPECT_EQ(rec.meta().simulation->seed, 5u);
   EXPECT_EQ(rec.meta().simulation->panorama, "city.exr");
-  EXPECT_DOUBLE_EQ(rec.meta().simulation->sensorModel.at("driftDegPerHour").get<double>(), 40.0);
+  EXPECT_DOUBLE_EQ(rec.meta().simulation->sensorModel.get().at("driftDegPerHour").get<double>(),
+                   40.0);
 
   // The same options in process give the same run: truth, mounting, sensor and frames.
   SimulatorOptions o;

@@ -75,8 +75,8 @@ TEST_F(VantageSiteTest, CalibrateAndAutoLandmarksGiveASiteTheRuntimeTracks) {
   r = run("estimate-latency " + site + " --recording " + rec() + " --from-frame 45");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const double latencyMs = loadSite(site).calibration.sensorLatencyMs;
-  EXPECT_NEAR(latencyMs, recording.meta().simulation->sensorModel.at("latencyMs").get<double>(),
-              1.5)
+  EXPECT_NEAR(latencyMs,
+              recording.meta().simulation->sensorModel.get().at("latencyMs").get<double>(), 1.5)
       << r.output;
   EXPECT_NE(loadSite(site).calibrationInfo.method.find("; sensor latency"), std::string::npos);
   // Calibrating again keeps it: it is the sensor's and the camera's, not the alignment's.

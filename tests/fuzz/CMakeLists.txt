@@ -17,6 +17,7 @@ add_library(vantage_fuzz_core STATIC
   ${core}/util/base64.cpp
   ${core}/util/bounded_file.cpp
   ${core}/util/bounded_json.cpp
+  ${core}/util/json_value.cpp
   ${core}/util/clock.cpp
   ${core}/util/confined_path.cpp
   ${core}/util/image_header.cpp

@@ -187,7 +187,7 @@ TEST_P(EurocAxes, TruthAndGyroTurnTheCameraAsTheBodyTurns) {
   EXPECT_EQ(rec.sensor().front().tNs, kT0 - 20'000'000);
   for (const SensorSample& s : rec.sensor())
     expectEuler(expectedR_VS() * toMatrix(s.R_ST), expectedEuler(spec, s.tNs), 2e-4, "gyro");
-  const nlohmann::json& prov = rec.meta().provenance;
+  const nlohmann::json& prov = rec.meta().provenance.get();
   EXPECT_EQ(prov["importer"], "euroc");
   Mat3 R_VS;
   for (int r = 0; r < 3; ++r)
@@ -217,7 +217,8 @@ TEST(Euroc, CameraMetaFramesAndReplay) {
   EXPECT_EQ(m.camera.distortion.k3, 0.0);
   EXPECT_EQ(m.fps, 20.0);
   EXPECT_EQ(m.sensorRateHz, 200.0);
-  EXPECT_THAT(m.provenance["R_BC_from"].get<std::string>(), HasSubstr("cam0/sensor.yaml T_BS"));
+  EXPECT_THAT(m.provenance.get()["R_BC_from"].get<std::string>(),
+              HasSubstr("cam0/sensor.yaml T_BS"));
   ASSERT_EQ(rec.frameCount(), kFrames);
   for (int i = 0; i < kFrames; ++i) {
     EXPECT_EQ(rec.frameTimesNs()[static_cast<size_t>(i)], kT0 + i * kCamPeriod);
@@ -296,7 +297,7 @@ TEST(Euroc, AcceptsTheMav0FolderItselfAndIntrinsicsFromOptions) {
   const Recording rec = Recording::open((tmp / "b").string());
   EXPECT_EQ(rec.meta().camera.fx, options.intrinsics->fx);
   EXPECT_NEAR(rec.meta().fps, 20.0, 1e-9);  // from the frame times
-  EXPECT_THAT(rec.meta().provenance["R_BC_from"].get<std::string>(), HasSubstr("identity"));
+  EXPECT_THAT(rec.meta().provenance.get()["R_BC_from"].get<std::string>(), HasSubstr("identity"));
   EXPECT_FALSE(report.notes.empty());
 }
 
@@ -449,8 +450,8 @@ TEST(Tum, PosesBecomeTheTruthOfARecording) {
   const Recording rec = Recording::open((tmp / "out").string());
   EXPECT_FALSE(rec.meta().simulation);
   EXPECT_EQ(rec.meta().source, "simulator");
-  EXPECT_EQ(rec.meta().provenance["importer"], "tum");
-  EXPECT_EQ(rec.meta().provenance["target"], "truth");
+  EXPECT_EQ(rec.meta().provenance.get()["importer"], "tum");
+  EXPECT_EQ(rec.meta().provenance.get()["target"], "truth");
   EXPECT_EQ(rec.frameTimesNs(), base.frameTimesNs());
   for (int i = 0; i < 5; ++i) EXPECT_EQ(cv::norm(rec.readFrame(i), image(i), cv::NORM_INF), 0.0);
   ASSERT_EQ(rec.sensor().size(), base.sensor().size());

@@ -110,10 +110,10 @@ TEST(Recording, PngRoundTripKeepsEverything) {
   sim.thetaTWDeg = -47.125;
   sim.panorama = "valley.exr";
   sim.seed = 18446744073709551615ull;
-  sim.sensorModel = {{"gyro_drift_deg_per_hour", 12.5}, {"noise_deg", 0.05}};
-  sim.headMotion = {{"amplitude_deg", 30}};
+  sim.sensorModel.get() = {{"gyro_drift_deg_per_hour", 12.5}, {"noise_deg", 0.05}};
+  sim.headMotion.get() = {{"amplitude_deg", 30}};
   meta.simulation = sim;
-  meta.provenance = {{"note", "unit test"}};
+  meta.provenance.get() = {{"note", "unit test"}};
   const Written w = writeRecording(dir, meta, 7);
 
   const Recording rec = Recording::open(dir.string());
@@ -138,9 +138,9 @@ TEST(Recording, PngRoundTripKeepsEverything) {
   EXPECT_EQ(s.thetaTWDeg, -47.125);
   EXPECT_EQ(s.panorama, "valley.exr");
   EXPECT_EQ(s.seed, sim.seed);
-  EXPECT_EQ(s.sensorModel, sim.sensorModel);
-  EXPECT_EQ(s.headMotion, sim.headMotion);
-  EXPECT_EQ(rec.meta().provenance, meta.provenance);
+  EXPECT_EQ(s.sensorModel.get(), sim.sensorModel.get());
+  EXPECT_EQ(s.headMotion.get(), sim.headMotion.get());
+  EXPECT_EQ(rec.meta().provenance.get(), meta.provenance.get());
 
   EXPECT_EQ(rec.frameTimesNs(), w.frameTimes);
   ASSERT_EQ(rec.sensor().size(), w.sensor.size());

@@ -290,11 +290,11 @@ TEST(Simulator, MetaCarriesTheTruth) {
   EXPECT_EQ(meta.simulation->seed, 17u);
   EXPECT_TRUE(meta.simulation->R_VS.isApprox(sim.R_VS()));
   EXPECT_DOUBLE_EQ(meta.simulation->thetaTWDeg, sim.thetaTWDeg());
-  EXPECT_EQ(meta.simulation->sensorModel.at("profile"), "mems");
+  EXPECT_EQ(meta.simulation->sensorModel.get().at("profile"), "mems");
   SensorModelOptions back = sensorProfile("fog");
-  meta.simulation->sensorModel.get_to(back);
+  meta.simulation->sensorModel.get().get_to(back);
   EXPECT_EQ(nlohmann::json(back), nlohmann::json(o.sensor));
-  EXPECT_EQ(meta.simulation->headMotion, nlohmann::json(o.head));
+  EXPECT_EQ(meta.simulation->headMotion.get(), nlohmann::json(o.head));
 }
 
 TEST(Simulator, RefusesBadOptionsAndPanoramas) {
