@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages Vantage needs (only the missing ones), extracts the CC0
 # panoramas from Debian's blender-data into .cache/data, then configures and builds.
-# --sanitize configures a new build folder with clang (ASan + UBSan): it compiles the
-# instrumented build in about 60 % of gcc's time, and the fuzzers need clang anyway.
+# --sanitize configures a new build folder with clang (ASan + UBSan): clang compiled two
+# of its files instrumented in 55 and 79 % of gcc's time, and the fuzzers need clang anyway.
 #
 #   scripts/setup.sh [--build-dir DIR] [--sanitize] [--no-gui] [--no-build]
 set -euo pipefail

@@ -1,5 +1,6 @@
 #include "core/field/field_session.h"
 
+#include <nlohmann/json.hpp>
 #include <chrono>
 #include <cstdio>
 #include <exception>

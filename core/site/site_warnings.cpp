@@ -44,7 +44,7 @@ std::vector<SiteWarning> siteWarnings(const Site& site) {
       else
         out.push_back(
             {at, nameOf(lm) + format(": weak uniqueness over the re-acquisition range (%.2f): "
-                                     "something alike (a window of a grid?) lies within +-%d "
+                                     "something alike (a window of a grid?) lies within +-%.0f "
                                      "px, a re-acquisition may take that",
                                      lm.quality.reacquisitionUniqueness,
                                      site.matcher.compensator.reacquireHalfRangePx)});

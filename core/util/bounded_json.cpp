@@ -1,6 +1,7 @@
 #include "core/util/bounded_json.h"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <utility>
 #include <vector>
 

@@ -26,9 +26,15 @@ std::vector<LandmarkCandidate> findLandmarkCandidates(const cv::Mat& frame,
                                                       const LandmarkSelectorOptions& options) {
   const CaptureOptions& cap = options.capture;
   // Keep the template and twice the search window (as captureLandmark judges uniqueness)
-  // inside the image, with a margin for later predictions.
-  const int marginX = cap.templateSizePx / 2 + 2 * cap.searchHalfWidthPx + int(options.borderPx);
-  const int marginY = cap.templateSizePx / 2 + 2 * cap.searchHalfHeightPx + int(options.borderPx);
+  // inside the image, with a margin for later predictions; and the whole re-acquisition
+  // range, so that its uniqueness is judged over all of it (a window grid's next window is
+  // 20-50 px away).
+  const int marginX = cap.templateSizePx / 2 +
+                      std::max(2 * cap.searchHalfWidthPx, cap.reacquireHalfRangePx) +
+                      int(options.borderPx);
+  const int marginY = cap.templateSizePx / 2 +
+                      std::max(2 * cap.searchHalfHeightPx, cap.reacquireHalfRangePx) +
+                      int(options.borderPx);
   const cv::Rect inner(marginX, marginY, frame.cols - 2 * marginX, frame.rows - 2 * marginY);
   std::vector<LandmarkCandidate> out;
   if (inner.width <= 0 || inner.height <= 0) return out;

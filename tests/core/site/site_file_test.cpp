@@ -656,7 +656,9 @@ TEST(SiteFile, ReportsEveryMissingField) {
       json doc = valid;
       doc[json::json_pointer(ptr)].erase(key);
       const auto problems = problemsOfDoc(doc);
-      if (descriptive.count(p) || ptr == "/conventions/frames") {
+      // Optional, 1 when absent (sites before it).
+      const bool optional = key == "reacquisition_uniqueness";
+      if (descriptive.count(p) || ptr == "/conventions/frames" || optional) {
         EXPECT_THAT(problems, SizeIs(0)) << p;
       } else {
         EXPECT_THAT(problems, Contains(Problem(p, "missing"))) << p;
