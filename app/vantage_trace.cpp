@@ -4,7 +4,6 @@
 // `build` turns them into a glTF model, `check` measures how well the model sits on the
 // edges of views rendered from the panorama, `export` writes crops to look at while tracing.
 #include <CLI/CLI.hpp>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +19,8 @@
 #include "core/util/bounded_file.h"
 #include "core/util/bounded_json.h"
 #include "core/util/message_text.h"
+#include "core/vision/great_circle_edge.h"
+#include "core/vision/traced_wireframe.h"
 #include "core/vision/wireframe.h"
 #include "core/vision/wireframe_alignment.h"
 
@@ -118,116 +119,6 @@ Vec2 pixelOf(const Trace& t, const Vec3& d) {
 // on a great circle. Edge points are found across the segment in the panorama, a great
 // circle is fitted to them, and the polyline's points are moved onto the fitted circles.
 
-double sampleWrapped(const cv::Mat& img, double u, double v) {
-  const int w = img.cols, h = img.rows;
-  const int u0 = static_cast<int>(std::floor(u)), v0 = static_cast<int>(std::floor(v));
-  const double fu = u - u0, fv = v - v0;
-  auto at = [&](int x, int y) {
-    x = ((x % w) + w) % w;
-    y = std::clamp(y, 0, h - 1);
-    return static_cast<double>(img.at<float>(y, x));
-  };
-  return (1 - fv) * ((1 - fu) * at(u0, v0) + fu * at(u0 + 1, v0)) +
-         fv * ((1 - fu) * at(u0, v0 + 1) + fu * at(u0 + 1, v0 + 1));
-}
-
-struct CircleFit {
-  Vec3 normal = Vec3::Zero();
-  int inliers = 0, tried = 0;
-  double rmsPx = 0;
-  bool ok = false;
-};
-
-CircleFit fitEdge(const cv::Mat& pano, const Trace& t, const Vec3& a, const Vec3& b,
-                  double searchPx) {
-  CircleFit fit;
-  const double radPerPx = 2 * kPi / t.panoramaWidth;
-  Vec3 n = a.cross(b);
-  if (n.norm() < 1e-12) return fit;
-  n.normalize();
-  const double arc = std::acos(std::clamp(a.dot(b), -1.0, 1.0));
-  const double stepRad = 0.5 * radPerPx;
-  const int count = static_cast<int>(arc / stepRad);
-  std::vector<Vec3> found;
-  std::vector<double> strength;
-  // Across the edge at 1 px steps: bilinear samples are linear between pixel centres, so a
-  // finer step would only find a pixel's interval; a parabola through the three strongest
-  // differences gives the sub-pixel position.
-  const double dStep = 1.0;
-  const int m = static_cast<int>(searchPx / dStep);
-  for (int i = 0; i <= count; ++i) {
-    const double f = static_cast<double>(i) / std::max(count, 1);
-    if (f < 0.08 || f > 0.92) continue;  // corners belong to two edges
-    const Vec3 s = (std::cos(f * arc) * a + std::sin(f * arc) * n.cross(a)).normalized();
-    ++fit.tried;
-    auto at = [&](int k) {
-      const Vec3 q = (s + n * (k * dStep * radPerPx)).normalized();
-      const Vec2 px = pixelOf(t, q);
-      return sampleWrapped(pano, px.x(), px.y());
-    };
-    std::vector<double> prof(2 * m + 3);
-    for (int k = -m - 1; k <= m + 1; ++k) prof[k + m + 1] = at(k);
-    int best = -1;
-    double bestG = 0;
-    auto g = [&](int k) { return (prof[k + 1] - prof[k - 1]) / (2 * dStep); };
-    for (int k = 1; k <= 2 * m + 1; ++k) {
-      if (std::abs(g(k)) > std::abs(bestG)) bestG = g(k), best = k;
-    }
-    if (best <= 1 || best >= 2 * m + 1 || std::abs(bestG) < 4.0) continue;
-    const double gm = std::abs(g(best - 1)), g0 = std::abs(g(best)), gp = std::abs(g(best + 1));
-    double off = (best - m - 1) * dStep;
-    const double den = gm - 2 * g0 + gp;
-    if (den < 0) off += dStep * 0.5 * (gm - gp) / den;
-    found.push_back((s + n * (off * radPerPx)).normalized());
-    strength.push_back(bestG);
-  }
-  // Edge polarity: keep the points whose gradient has the sign of the majority (a
-  // neighbouring edge of the other polarity is not this one).
-  double sum = 0;
-  for (double g : strength) sum += g > 0 ? 1 : -1;
-  std::vector<Vec3> pts;
-  for (size_t i = 0; i < found.size(); ++i) {
-    if ((strength[i] > 0) == (sum > 0)) pts.push_back(found[i]);
-  }
-  if (pts.size() < 4) return fit;
-  // Great-circle fit (plane through the origin), then twice without the points far off.
-  Vec3 normal = n;
-  std::vector<char> use(pts.size(), 1);
-  for (int pass = 0; pass < 3; ++pass) {
-    Mat3 scatter = Mat3::Zero();
-    int used = 0;
-    for (size_t i = 0; i < pts.size(); ++i) {
-      if (use[i]) scatter += pts[i] * pts[i].transpose(), ++used;
-    }
-    if (used < 4) return fit;
-    Eigen::SelfAdjointEigenSolver<Mat3> eig(scatter);
-    normal = eig.eigenvectors().col(0);
-    if (normal.dot(n) < 0) normal = -normal;
-    std::vector<double> res;
-    for (size_t i = 0; i < pts.size(); ++i) {
-      if (use[i]) res.push_back(std::abs(normal.dot(pts[i])) / radPerPx);
-    }
-    std::nth_element(res.begin(), res.begin() + static_cast<long>(res.size() / 2), res.end());
-    const double cut = std::max(0.3, 2.5 * res[res.size() / 2]);
-    for (size_t i = 0; i < pts.size(); ++i) {
-      use[i] = std::abs(normal.dot(pts[i])) / radPerPx <= cut;
-    }
-  }
-  double sq = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    if (!use[i]) continue;
-    const double r = normal.dot(pts[i]) / radPerPx;
-    sq += r * r;
-    ++fit.inliers;
-  }
-  fit.rmsPx = std::sqrt(sq / std::max(fit.inliers, 1));
-  fit.normal = normal;
-  fit.ok = fit.inliers >= std::max(4, fit.tried / 3);
-  return fit;
-}
-
-Vec3 ontoCircle(const Vec3& d, const Vec3& n) { return (d - n.dot(d) * n).normalized(); }
-
 int runRefine(const std::string& tracePath, const std::string& panoPath, const std::string& out,
               double searchPx) {
   Trace t = loadTrace(tracePath);
@@ -236,39 +127,24 @@ int runRefine(const std::string& tracePath, const std::string& panoPath, const s
     throw CliError(panoPath + " is " + std::to_string(pano.width()) + " px wide, the trace's " +
                    "panorama " + std::to_string(t.panoramaWidth));
   }
-  cv::Mat grey;
-  pano.grey().convertTo(grey, CV_32F);
-  cv::GaussianBlur(grey, grey, cv::Size(0, 0), 0.6);
+  const PanoramaSampler sampler(pano.grey());
+  GreatCircleFitOptions options;
+  options.searchPx = searchPx;
   std::vector<double> moves;
   for (size_t li = 0; li < t.polylines.size(); ++li) {
     TracedPolyline& p = t.polylines[li];
     std::vector<Vec3> d;
     for (const Vec2& px : p.pointsPx) d.push_back(directionOf(t, px));
-    std::vector<CircleFit> fits;
+    std::vector<GreatCircleFit> fits;
     for (size_t i = 0; i + 1 < d.size(); ++i) {
-      fits.push_back(fitEdge(grey, t, d[i], d[i + 1], searchPx));
-      const CircleFit& f = fits.back();
+      fits.push_back(fitGreatCircleEdge(sampler, d[i], d[i + 1], options));
+      const GreatCircleFit& f = fits.back();
       std::printf("%-28s seg %zu: %s, %d/%d edge points, rms %.2f px\n",
-                  terminalSafe(p.label).c_str(), i, f.ok ? "fitted" : "NOT FITTED (kept as traced)",
-                  f.inliers, f.tried, f.rmsPx);
+                  terminalSafe(p.label).c_str(), i,
+                  f.ok ? "fitted" : ("NOT FITTED (kept as traced): " + f.why).c_str(), f.inliers,
+                  f.tried, f.rmsPx);
     }
-    std::vector<Vec3> refined = d;
-    for (size_t i = 0; i < d.size(); ++i) {
-      const CircleFit* before = i > 0 && fits[i - 1].ok ? &fits[i - 1] : nullptr;
-      const CircleFit* after = i < fits.size() && fits[i].ok ? &fits[i] : nullptr;
-      if (before && after) {
-        Vec3 x = before->normal.cross(after->normal);
-        if (x.norm() > std::sin(degToRad(10.0))) {  // a corner: where the two edges meet
-          x.normalize();
-          refined[i] = x.dot(d[i]) > 0 ? x : -x;
-        } else {
-          refined[i] =
-              (ontoCircle(d[i], before->normal) + ontoCircle(d[i], after->normal)).normalized();
-        }
-      } else if (before || after) {
-        refined[i] = ontoCircle(d[i], (before ? before : after)->normal);
-      }
-    }
+    const std::vector<Vec3> refined = snapPolyline(d, fits);
     json pts = json::array();
     p.refinedPointsPx.clear();
     for (size_t i = 0; i < d.size(); ++i) {
@@ -296,16 +172,15 @@ int runRefine(const std::string& tracePath, const std::string& panoPath, const s
 // ---------------------------------------------------------------------------------------
 
 Wireframe buildWireframe(const Trace& t) {
-  Wireframe w;
-  w.name = t.name;
+  std::vector<TracedLine> lines;
   for (const auto& p : t.polylines) {
-    const auto& pts = p.refinedPointsPx.empty() ? p.pointsPx : p.refinedPointsPx;
-    for (size_t i = 0; i + 1 < pts.size(); ++i) {
-      w.segments.push_back(
-          {directionOf(t, pts[i]) * p.distanceM, directionOf(t, pts[i + 1]) * p.distanceM});
-    }
+    TracedLine line;
+    line.distanceM = p.distanceM;
+    for (const Vec2& px : p.refinedPointsPx.empty() ? p.pointsPx : p.refinedPointsPx)
+      line.directionsW.push_back(directionOf(t, px));
+    lines.push_back(std::move(line));
   }
-  return w;
+  return tracedWireframe(t.name, lines);
 }
 
 // Views spread around the horizon, with some pitch and roll.

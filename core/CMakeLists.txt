@@ -57,12 +57,16 @@ add_library(vantage_runtime SHARED
   sensor/sensor_track.cpp
   sensor/sensor_track.h
   sensor/source.h
+  vision/great_circle_edge.cpp
+  vision/great_circle_edge.h
   vision/landmark.cpp
   vision/landmark.h
   vision/landmark_selector.cpp
   vision/landmark_selector.h
   vision/template_matcher.cpp
   vision/template_matcher.h
+  vision/traced_wireframe.cpp
+  vision/traced_wireframe.h
   vision/wireframe.cpp
   vision/wireframe.h
   vision/wireframe_alignment.cpp
@@ -221,6 +225,8 @@ add_library(vantage_core STATIC
   authoring/source_feed.h
   authoring/state_file.cpp
   authoring/state_file.h
+  authoring/trace_editor.cpp
+  authoring/trace_editor.h
   authoring/unsaved_work_guard.cpp
   authoring/unsaved_work_guard.h
   authoring/verification_run.cpp

@@ -33,6 +33,7 @@ vantage_add_test(core/sensor sensor_calibration sensor/sensor_calibration_test.c
 vantage_add_test(core/sensor sensor_extrapolation sensor/sensor_extrapolation_test.cpp)
 
 # vision/
+vantage_add_test(core/vision great_circle_edge vision/great_circle_edge_test.cpp)
 vantage_add_test(core/vision landmark vision/landmark_test.cpp)
 vantage_add_test(core/vision template_matcher vision/template_matcher_test.cpp)
 vantage_add_test(core/vision wireframe vision/wireframe_test.cpp)

@@ -1,0 +1,22 @@
+// A wireframe model from polylines traced as directions from the viewpoint (vantage-trace
+// build and the tool's Trace mode): a building edge seen along directions d at an assumed
+// distance lies at viewpoint + d * distance.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/vision/wireframe.h"
+
+namespace vantage {
+
+struct TracedLine {
+  std::vector<Vec3> directionsW;  // unit directions from the viewpoint, W frame
+  double distanceM = 100.0;       // how far the edge is assumed to be
+};
+
+// One segment per pair of consecutive directions, its ends at viewpointW + d * distanceM.
+Wireframe tracedWireframe(const std::string& name, const std::vector<TracedLine>& lines,
+                          const Vec3& viewpointW = Vec3::Zero());
+
+}  // namespace vantage
