@@ -39,7 +39,8 @@ AuthoringSession::Parts::Parts(OpenedFiles opened, RecentFiles& recent, Operator
       autoRefine(files.document(), wireframes, alignment),
       landmarks(files.document(), source, calibration),
       verification(files.document(), source),
-      setup(files, source, wireframes, calibration, landmarks, assistant, verification, messages) {}
+      setup(files, source, wireframes, calibration, landmarks, assistant, verification, messages),
+      trace(files, source, calibration, setup) {}
 
 AuthoringSession::AuthoringSession(const AuthoringSessionOptions& options)
     : options_(options),
@@ -91,6 +92,7 @@ void AuthoringSession::update(double nowSec) {
     alignment().onFrame(*step);
   }
   setup().sync();
+  trace().update();
   for (const std::string& w : source().takeWarnings()) messages_.report("warning: " + w);
   verification().poll();
   alignment().poll();
@@ -105,6 +107,7 @@ bool AuthoringSession::waitForFrame(double nowSec) {
   verification().onFrame(*step);
   alignment().onFrame(*step);
   setup().sync();
+  trace().update();
   verification().poll();
   alignment().poll();
   autoRefine().poll();

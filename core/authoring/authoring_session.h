@@ -14,6 +14,8 @@
 //   verification() VerificationRun: the runtime's compensator on the shown frames
 //   setup()        SiteSetup: the Site panel's edits (camera, simulator, matcher, models,
 //                  viewpoint, a bare site's source), keeping source and models in step
+//   trace()        TraceEditor: Trace mode, polylines clicked on the frame, snapped to its
+//                  edges, saved as a glTF model of the spot
 // and, living across opens, the recent files, the messages for the operator and the
 // question before unsaved work is lost (unsavedWork()). open() builds the parts afresh.
 // Actions either succeed or say why (Result, core/authoring/action_result.h); the GUI's
@@ -41,6 +43,7 @@
 #include "core/authoring/site_setup.h"
 #include "core/authoring/site_wireframes.h"
 #include "core/authoring/source_feed.h"
+#include "core/authoring/trace_editor.h"
 #include "core/authoring/unsaved_work_guard.h"
 #include "core/authoring/verification_run.h"
 
@@ -122,6 +125,8 @@ class AuthoringSession {
   const VerificationRun& verification() const { return part(&Parts::verification); }
   SiteSetup& setup() { return part(&Parts::setup); }
   const SiteSetup& setup() const { return part(&Parts::setup); }
+  TraceEditor& trace() { return part(&Parts::trace); }
+  const TraceEditor& trace() const { return part(&Parts::trace); }
 
   // --- across opens
   UnsavedWorkGuard& unsavedWork() { return guard_; }
@@ -148,6 +153,7 @@ class AuthoringSession {
     LandmarkEditor landmarks;
     VerificationRun verification;
     SiteSetup setup;
+    TraceEditor trace;
   };
   template <typename T>
   T& part(T Parts::*member) const {

@@ -469,12 +469,25 @@ void SiteSetup::sync() {
     drawnViewpointW_ = site.viewpointW;
     geometryChanged = true;
   }
-  if (geometryChanged) {
-    if (const size_t gone = assistant_.forgetModelGeometry(); gone > 0)
-      messages_.report("the models or the viewpoint changed: the assistant's " +
-                       plural(gone, "observation", "observations") +
-                       " of wireframe vertices no longer apply and were removed");
+  if (geometryChanged) onGeometryChanged();
+}
+
+void SiteSetup::reloadModel(const std::string& absolutePath) {
+  sync();
+  for (const PlacedModelFile& f : wireframes_.files()) {
+    if (absolute(f.path) != absolute(absolutePath)) continue;
+    wireframes_.reloadFile(f.path);
+    for (const std::string& problem : wireframes_.problems()) messages_.report(problem);
+    onGeometryChanged();
+    return;
   }
+}
+
+void SiteSetup::onGeometryChanged() {
+  if (const size_t gone = assistant_.forgetModelGeometry(); gone > 0)
+    messages_.report("the models or the viewpoint changed: the assistant's " +
+                     plural(gone, "observation", "observations") +
+                     " of wireframe vertices no longer apply and were removed");
 }
 
 }  // namespace vantage

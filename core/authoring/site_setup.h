@@ -96,6 +96,8 @@ class SiteSetup {
   // site keeps it in the site file, which names only files inside the site's folder.
   Status addModel(const std::string& path);
   Status removeModel(size_t index);  // an index into models()
+  // Draws the model file at absolutePath as it is now (written anew, e.g. by Trace mode).
+  void reloadModel(const std::string& absolutePath);
   // Units, up axis and placement of a project model; consecutive calls for one model merge
   // into one undo step.
   Status setModelPlacement(size_t index, const ModelPlacement& placement);
@@ -114,6 +116,7 @@ class SiteSetup {
 
  private:
   void finishCameraChange();
+  void onGeometryChanged();
 
   DocumentFiles& files_;
   SourceFeed& source_;

@@ -24,6 +24,11 @@ std::string SiteWireframes::fileProblem(size_t i) const {
   return i < fileProblems_.size() ? fileProblems_[i] : std::string();
 }
 
+void SiteWireframes::reloadFile(const std::string& path) {
+  loaded_.erase(path);
+  setModels(std::vector<PlacedModelFile>(files_));
+}
+
 void SiteWireframes::setModels(const std::vector<PlacedModelFile>& files) {
   files_ = files;
   models_.clear();

@@ -30,6 +30,8 @@ class SiteWireframes {
   // placed again without reading it. The vertices are numbered afresh.
   void setModels(const std::vector<PlacedModelFile>& files);
   const std::vector<PlacedModelFile>& files() const { return files_; }
+  // Reads the file at `path` again (it was written anew) and draws the models afresh.
+  void reloadFile(const std::string& path);
 
   // The models that loaded, placed in W (a file that did not load has none here).
   const std::vector<Wireframe>& models() const { return models_; }

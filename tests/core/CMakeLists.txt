@@ -109,6 +109,7 @@ set_tests_properties(core/authoring/auto_refine PROPERTIES COST ${VANTAGE_SLOW_T
 vantage_add_test(core/authoring project_source authoring/project_source_test.cpp)
 vantage_add_test(core/authoring site_wireframes authoring/site_wireframes_test.cpp)
 vantage_add_test(core/authoring new_spot authoring/new_spot_test.cpp)
+vantage_add_test(core/authoring trace_editor authoring/trace_editor_test.cpp)
 vantage_add_test(core/authoring remembered_folders authoring/remembered_folders_test.cpp)
 vantage_add_test(core/authoring model_placement authoring/model_placement_test.cpp)
 vantage_add_test(core/authoring site_setup authoring/site_setup_test.cpp)

@@ -1,0 +1,397 @@
+#include "core/authoring/trace_editor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "core/util/message_text.h"
+#include "core/util/sha256.h"
+#include "core/vision/traced_wireframe.h"
+
+namespace vantage {
+
+namespace fs = std::filesystem;
+
+// Swaps the editor's trace between two states. Commands with the same non-empty mergeKey
+// executed one after the other are one step (a drag, typed digits).
+class TraceEditor::Change : public SiteCommand {
+ public:
+  Change(TraceEditor& editor, TraceState before, TraceState after, std::string description,
+         std::string mergeKey)
+      : editor_(editor),
+        before_(std::move(before)),
+        after_(std::move(after)),
+        description_(std::move(description)),
+        mergeKey_(std::move(mergeKey)) {}
+  std::string describe() const override { return description_; }
+  void redo(Site& /*site*/) override { editor_.state_ = after_; }
+  void undo(Site& /*site*/) override { editor_.state_ = before_; }
+  bool absorb(const SiteCommand& next) override {
+    const auto* n = dynamic_cast<const Change*>(&next);
+    if (mergeKey_.empty() || !n || n->mergeKey_ != mergeKey_ || &n->editor_ != &editor_)
+      return false;
+    after_ = n->after_;  // keep before_: undo returns to before the whole run
+    description_ = n->description_;
+    return true;
+  }
+
+ private:
+  TraceEditor& editor_;
+  TraceState before_, after_;
+  std::string description_;
+  std::string mergeKey_;
+};
+
+namespace {
+
+std::string vertexName(const TraceVertex& v) {
+  return "vertex " + std::to_string(v.second + 1) + " of polyline " + std::to_string(v.first + 1);
+}
+
+bool validVertex(const TraceState& s, const TraceVertex& v) {
+  return v.first >= 0 && static_cast<size_t>(v.first) < s.polylines.size() && v.second >= 0 &&
+         static_cast<size_t>(v.second) < s.polylines[static_cast<size_t>(v.first)].verticesW.size();
+}
+
+// A file name part the operator typed: letters, digits, '-', '_', '.', ' ' only.
+std::string nameProblem(const std::string& name) {
+  if (name.empty()) return "type a name for the model";
+  if (name.size() > 100) return "the model's name is longer than 100 characters";
+  if (name.front() == '.' || name.front() == ' ')
+    return "the model's name must not start with '.' or a space";
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '-' || c == '_' || c == '.' || c == ' ';
+    if (!ok) return "the model's name may hold letters, digits, '-', '_', '.' and spaces only";
+  }
+  return "";
+}
+
+std::string absolute(const std::string& path) {
+  std::error_code ec;
+  const fs::path a = fs::absolute(fs::path(path), ec);
+  return (ec ? fs::path(path) : a).lexically_normal().string();
+}
+
+}  // namespace
+
+TraceEditor::TraceEditor(DocumentFiles& files, const SourceFeed& feed,
+                         const CalibrationWorkflow& calibration, SiteSetup& setup)
+    : files_(files), feed_(feed), calibration_(calibration), setup_(setup) {}
+
+Result<Mat3> TraceEditor::viewR_VW() const {
+  if (const std::optional<Mat3> R = calibration_.calibratedR_VW()) return *R;
+  if (feed_.manualHead())
+    if (const std::optional<Mat3> R = feed_.frameTruthR_VW()) return *R;
+  return Failure{
+      "tracing needs the view's orientation: calibrate first (Space while aligning), or turn "
+      "the simulator's head by hand (H, manual head)"};
+}
+
+Status TraceEditor::setNewDistanceM(double distanceM) {
+  if (!(distanceM > 0) || !std::isfinite(distanceM))
+    return Failure{"the distance must be a positive number of metres"};
+  newDistanceM_ = distanceM;
+  return Done{};
+}
+
+Result<Vec3> TraceEditor::directionAt(const Vec2& pixel) const {
+  if (!feed_.hasFrame()) return Failure{"no frame shown yet"};
+  const Result<Mat3> R = viewR_VW();
+  if (!R) return Failure{R.why()};
+  const PinholeCamera camera(files_.site().camera);
+  if (!camera.isInside(pixel)) return Failure{"outside the image"};
+  return Vec3((R->transpose() * camera.backProject(pixel)).normalized());
+}
+
+void TraceEditor::apply(TraceState next, std::string description, std::string mergeKey) {
+  if (next == state_) return;
+  files_.document().execute(std::make_unique<Change>(*this, state_, std::move(next),
+                                                     std::move(description), std::move(mergeKey)));
+}
+
+Status TraceEditor::click(const Vec2& pixel) {
+  const Result<Vec3> d = directionAt(pixel);
+  if (!d) return Failure{d.why()};
+  TraceState next = state_;
+  if (next.open < 0 || static_cast<size_t>(next.open) >= next.polylines.size()) {
+    TracePolyline p;
+    p.distanceM = newDistanceM_;
+    next.polylines.push_back(p);
+    next.open = static_cast<int>(next.polylines.size()) - 1;
+  }
+  TracePolyline& p = next.polylines[static_cast<size_t>(next.open)];
+  p.verticesW.push_back(*d);
+  const TraceVertex v{next.open, static_cast<int>(p.verticesW.size()) - 1};
+  apply(std::move(next), "Trace " + vertexName(v));
+  selected_ = v;
+  return Done{};
+}
+
+Status TraceEditor::endPolyline() {
+  if (state_.open < 0) return Failure{"no polyline is being traced"};
+  TraceState next = state_;
+  const size_t i = static_cast<size_t>(next.open);
+  next.open = -1;
+  std::string what = "End polyline " + std::to_string(i + 1);
+  if (i < next.polylines.size() && next.polylines[i].verticesW.size() < 2) {
+    next.polylines.erase(next.polylines.begin() + static_cast<std::ptrdiff_t>(i));
+    what = "Drop polyline " + std::to_string(i + 1) + " (one vertex)";
+  }
+  apply(std::move(next), what);
+  selected_.reset();
+  return Done{};
+}
+
+Status TraceEditor::deleteLastVertex() {
+  if (state_.polylines.empty()) return Failure{"nothing traced"};
+  const int p = state_.open >= 0 ? state_.open : static_cast<int>(state_.polylines.size()) - 1;
+  const auto& vertices = state_.polylines[static_cast<size_t>(p)].verticesW;
+  return deleteVertex({p, static_cast<int>(vertices.size()) - 1});
+}
+
+Status TraceEditor::moveVertex(const TraceVertex& v, const Vec2& pixel) {
+  if (!validVertex(state_, v)) return Failure{"no " + vertexName(v)};
+  const Result<Vec3> d = directionAt(pixel);
+  if (!d) return Failure{d.why()};
+  TraceState next = state_;
+  next.polylines[static_cast<size_t>(v.first)].verticesW[static_cast<size_t>(v.second)] = *d;
+  apply(std::move(next), "Move traced " + vertexName(v),
+        "move " + std::to_string(v.first) + " " + std::to_string(v.second));
+  return Done{};
+}
+
+Status TraceEditor::deleteVertex(const TraceVertex& v) {
+  if (!validVertex(state_, v)) return Failure{"no " + vertexName(v)};
+  TraceState next = state_;
+  auto& p = next.polylines[static_cast<size_t>(v.first)];
+  p.verticesW.erase(p.verticesW.begin() + v.second);
+  const bool open = next.open == v.first;
+  if (p.verticesW.size() < (open ? 1u : 2u)) {
+    next.polylines.erase(next.polylines.begin() + v.first);
+    if (open)
+      next.open = -1;
+    else if (next.open > v.first)
+      --next.open;
+  }
+  apply(std::move(next), "Delete traced " + vertexName(v));
+  selected_.reset();
+  return Done{};
+}
+
+Status TraceEditor::deletePolyline(int polyline) {
+  if (polyline < 0 || static_cast<size_t>(polyline) >= state_.polylines.size())
+    return Failure{"no polyline " + std::to_string(polyline + 1)};
+  TraceState next = state_;
+  next.polylines.erase(next.polylines.begin() + polyline);
+  if (next.open == polyline)
+    next.open = -1;
+  else if (next.open > polyline)
+    --next.open;
+  apply(std::move(next), "Delete traced polyline " + std::to_string(polyline + 1));
+  selected_.reset();
+  return Done{};
+}
+
+Status TraceEditor::setDistanceM(int polyline, double distanceM) {
+  if (polyline < 0 || static_cast<size_t>(polyline) >= state_.polylines.size())
+    return Failure{"no polyline " + std::to_string(polyline + 1)};
+  if (!(distanceM > 0) || !std::isfinite(distanceM))
+    return Failure{"the distance must be a positive number of metres"};
+  TraceState next = state_;
+  next.polylines[static_cast<size_t>(polyline)].distanceM = distanceM;
+  apply(std::move(next),
+        "Set polyline " + std::to_string(polyline + 1) + " at " + numberText(distanceM) + " m",
+        "distance " + std::to_string(polyline));
+  return Done{};
+}
+
+Status TraceEditor::clear() {
+  if (state_.polylines.empty()) return Done{};
+  apply(TraceState{}, "Clear the trace");
+  selected_.reset();
+  return Done{};
+}
+
+std::optional<TraceVertex> TraceEditor::vertexNear(const Vec2& pixel, double nearPx) const {
+  const Result<Mat3> R = viewR_VW();
+  if (!R) return std::nullopt;
+  std::optional<TraceVertex> best;
+  double bestD = nearPx;
+  for (size_t p = 0; p < state_.polylines.size(); ++p) {
+    for (size_t i = 0; i < state_.polylines[p].verticesW.size(); ++i) {
+      const TraceVertex v{static_cast<int>(p), static_cast<int>(i)};
+      const std::optional<Vec2> px = vertexPixel(v, *R);
+      if (!px) continue;
+      const double d = (*px - pixel).norm();
+      if (d <= bestD) bestD = d, best = v;
+    }
+  }
+  return best;
+}
+
+std::optional<TraceVertex> TraceEditor::selected() const {
+  if (selected_ && validVertex(state_, *selected_)) return selected_;
+  return std::nullopt;
+}
+
+TraceEditor::SegmentKey TraceEditor::keyOf(const Vec3& a, const Vec3& b) {
+  return {a.x(), a.y(), a.z(), b.x(), b.y(), b.z()};
+}
+
+void TraceEditor::update() {
+  const uint64_t revision = files_.document().revision();
+  if (!feed_.hasFrame() || feed_.frameImage().empty() || segmentCount() == 0) return;
+  if (fittedOnce_ && fittedSerial_ == feed_.frameSerial() && fittedRevision_ == revision) return;
+  const Result<Mat3> R = viewR_VW();
+  if (!R) return;
+  const cv::Mat& frame = feed_.frameImage();
+  if (frame.type() != CV_8UC1 || frame.cols != files_.site().camera.width ||
+      frame.rows != files_.site().camera.height)
+    return;
+  fittedOnce_ = true;
+  fittedSerial_ = feed_.frameSerial();
+  fittedRevision_ = revision;
+  const CameraFrameSampler sampler(frame, files_.site().camera, *R);
+  std::map<SegmentKey, GreatCircleFit> fits;
+  for (const TracePolyline& p : state_.polylines) {
+    for (size_t i = 0; i + 1 < p.verticesW.size(); ++i) {
+      const SegmentKey key = keyOf(p.verticesW[i], p.verticesW[i + 1]);
+      GreatCircleFit fit =
+          fitGreatCircleEdge(sampler, p.verticesW[i], p.verticesW[i + 1], fitOptions_);
+      // Not seen in this frame: the fit from where it was seen stands.
+      if (fit.tried == 0)
+        if (const auto it = fits_.find(key); it != fits_.end()) fit = it->second;
+      fits[key] = fit;
+    }
+  }
+  fits_ = std::move(fits);  // segments edited away drop their fits
+}
+
+GreatCircleFit TraceEditor::fitOf(int polyline, int segment) const {
+  GreatCircleFit none;
+  none.why = "not fitted yet";
+  if (!validVertex(state_, {polyline, segment + 1}) || segment < 0) return none;
+  const auto& d = state_.polylines[static_cast<size_t>(polyline)].verticesW;
+  const auto it =
+      fits_.find(keyOf(d[static_cast<size_t>(segment)], d[static_cast<size_t>(segment) + 1]));
+  return it == fits_.end() ? none : it->second;
+}
+
+std::vector<Vec3> TraceEditor::snapped(int polyline) const {
+  if (polyline < 0 || static_cast<size_t>(polyline) >= state_.polylines.size()) return {};
+  const auto& d = state_.polylines[static_cast<size_t>(polyline)].verticesW;
+  std::vector<GreatCircleFit> fits;
+  for (size_t i = 0; i + 1 < d.size(); ++i) fits.push_back(fitOf(polyline, static_cast<int>(i)));
+  return snapPolyline(d, fits);
+}
+
+size_t TraceEditor::segmentCount() const {
+  size_t n = 0;
+  for (const TracePolyline& p : state_.polylines)
+    n += p.verticesW.size() >= 2 ? p.verticesW.size() - 1 : 0;
+  return n;
+}
+
+size_t TraceEditor::fittedCount() const {
+  size_t n = 0;
+  for (size_t p = 0; p < state_.polylines.size(); ++p)
+    for (size_t i = 0; i + 1 < state_.polylines[p].verticesW.size(); ++i)
+      n += fitOf(static_cast<int>(p), static_cast<int>(i)).ok ? 1 : 0;
+  return n;
+}
+
+std::vector<TraceSegmentDrawing> TraceEditor::drawingAt(const Mat3& R_VW) const {
+  std::vector<TraceSegmentDrawing> out;
+  const PinholeCamera camera(files_.site().camera);
+  // Unit directions as points about the origin: projectWireframe then draws the great circle
+  // between them, clipped and subdivided.
+  auto project = [&](const Vec3& a, const Vec3& b) {
+    Wireframe w;
+    w.segments.push_back({a, b});
+    std::vector<Vec2> pts;
+    for (const Polyline2& line : projectWireframe(w, camera, R_VW, Vec3::Zero(), 4.0))
+      pts.insert(pts.end(), line.pointsPx.begin(), line.pointsPx.end());
+    return pts;
+  };
+  for (size_t p = 0; p < state_.polylines.size(); ++p) {
+    const auto& d = state_.polylines[p].verticesW;
+    const std::vector<Vec3> s = snapped(static_cast<int>(p));
+    for (size_t i = 0; i + 1 < d.size(); ++i) {
+      TraceSegmentDrawing seg;
+      seg.polyline = static_cast<int>(p);
+      seg.segment = static_cast<int>(i);
+      seg.tracedPx = project(d[i], d[i + 1]);
+      seg.snappedPx = project(s[i], s[i + 1]);
+      const GreatCircleFit fit = fitOf(seg.polyline, seg.segment);
+      seg.fitted = fit.ok;
+      seg.why = fit.why;
+      out.push_back(std::move(seg));
+    }
+  }
+  return out;
+}
+
+std::optional<Vec2> TraceEditor::vertexPixel(const TraceVertex& v, const Mat3& R_VW) const {
+  if (!validVertex(state_, v)) return std::nullopt;
+  const Vec3& d =
+      state_.polylines[static_cast<size_t>(v.first)].verticesW[static_cast<size_t>(v.second)];
+  const Projection p = PinholeCamera(files_.site().camera).project(R_VW * d);
+  if (p.status == ProjectionStatus::kBehindCamera) return std::nullopt;
+  return p.pixel;
+}
+
+Wireframe TraceEditor::build(const std::string& name) const {
+  std::vector<TracedLine> lines;
+  for (size_t p = 0; p < state_.polylines.size(); ++p) {
+    if (state_.polylines[p].verticesW.size() < 2) continue;
+    lines.push_back({snapped(static_cast<int>(p)), state_.polylines[p].distanceM});
+  }
+  return tracedWireframe(name, lines, files_.site().viewpointW);
+}
+
+Result<std::string> TraceEditor::modelPath(const std::string& name) const {
+  if (std::string why = nameProblem(name); !why.empty()) return Failure{why};
+  const fs::path folder = fs::path(absolute(files_.basePath())).parent_path();
+  return (folder / (name + ".gltf")).string();
+}
+
+Result<std::string> TraceEditor::save(const std::string& name) {
+  const Result<std::string> path = modelPath(name);
+  if (!path) return path;
+  const Wireframe w = build(name);
+  if (w.segments.empty()) return Failure{"nothing to save: trace a polyline of two points or more"};
+  bool known = false;
+  for (const PlacedModelFile& f : files_.modelFiles()) known = known || absolute(f.path) == *path;
+  std::error_code ec;
+  if (!known && fs::exists(*path, ec))
+    return Failure{*path + " exists and is not one of the spot's models: choose another name"};
+  try {
+    saveWireframeGltf(w, *path);
+  } catch (const std::exception& e) {
+    return Failure{std::string("model not saved: ") + e.what()};
+  }
+  if (!known) {
+    const Status added = setup_.addModel(*path);
+    if (!added) return Failure{"saved " + *path + " but not added: " + added.why()};
+    return *path;
+  }
+  // Written over one of the models: a bare site's file records its hash, and the drawing
+  // reads it again.
+  if (files_.bare()) {
+    std::vector<ModelRef> models = files_.site().models;
+    for (ModelRef& m : models) {
+      if (absolute(resolveProjectPath(files_.sitePath(), m.path)) != *path) continue;
+      std::string why;
+      const std::optional<std::string> sha = sha256FileHex(*path, &why);
+      if (!sha) return Failure{*path + ": " + why};
+      m.sha256 = *sha;
+    }
+    files_.document().execute(commands::setModels(models));
+  }
+  setup_.reloadModel(*path);
+  return *path;
+}
+
+}  // namespace vantage

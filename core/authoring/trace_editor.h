@@ -1,0 +1,153 @@
+// Trace mode (docs/authoring-tool.md, "Trace mode"): a wireframe model of the buildings at a
+// spot that has none, traced on the shown frame. Each click is a world direction (through
+// the camera at the view's orientation: calibrated, or the manual head's); clicks make
+// polylines along building edges; each segment snaps to the image edge under it
+// (core/vision/great_circle_edge.h, as vantage-trace refine does on a panorama), refitted
+// live on the shown frame; the polylines at their distances make a glTF model saved into
+// the spot's folder and added to its models. Every edit is a command on the site document's
+// undo stack, so Ctrl+Z undoes a traced vertex as it undoes a landmark.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/authoring/action_result.h"
+#include "core/authoring/calibration_workflow.h"
+#include "core/authoring/document_files.h"
+#include "core/authoring/site_setup.h"
+#include "core/authoring/source_feed.h"
+#include "core/vision/great_circle_edge.h"
+#include "core/vision/wireframe.h"
+
+namespace vantage {
+
+// One traced polyline: the directions clicked, from the viewpoint.
+struct TracePolyline {
+  std::vector<Vec3> verticesW;  // unit directions, W frame, as clicked or dragged
+  double distanceM = 100.0;     // the edge's assumed distance from the viewpoint
+  bool operator==(const TracePolyline& o) const {
+    return verticesW == o.verticesW && distanceM == o.distanceM;
+  }
+};
+
+// What the undo stack swaps: every polyline, and which one the clicks extend.
+struct TraceState {
+  std::vector<TracePolyline> polylines;
+  int open = -1;  // index of the polyline being drawn; -1: the next click starts one
+  bool operator==(const TraceState& o) const { return polylines == o.polylines && open == o.open; }
+};
+
+// A traced vertex: polyline index and vertex index in it.
+using TraceVertex = std::pair<int, int>;
+
+// One segment as the image view draws it at an orientation.
+struct TraceSegmentDrawing {
+  int polyline = 0, segment = 0;
+  std::vector<Vec2> tracedPx;   // as clicked, along its great circle
+  std::vector<Vec2> snappedPx;  // between the snapped vertices (fitted or not)
+  bool fitted = false;
+  std::string why;  // why not fitted, "" when fitted
+};
+
+class TraceEditor {
+ public:
+  static constexpr double kDefaultDistanceM = 100.0;  // vantage-trace's default
+
+  // The arguments must outlive this object.
+  TraceEditor(DocumentFiles& files, const SourceFeed& feed, const CalibrationWorkflow& calibration,
+              SiteSetup& setup);
+
+  // Trace mode: clicks in the image trace instead of calibrating or adding landmarks.
+  bool mode() const { return mode_; }
+  void setMode(bool on) { mode_ = on; }
+
+  // The orientation clicks are taken at: the calibrated sensor at the shown frame, else the
+  // simulator's manual head; why neither is there otherwise.
+  Result<Mat3> viewR_VW() const;
+
+  const TraceState& state() const { return state_; }
+  // The distance new polylines get (metres, > 0).
+  double newDistanceM() const { return newDistanceM_; }
+  Status setNewDistanceM(double distanceM);
+  GreatCircleFitOptions& fitOptions() { return fitOptions_; }
+
+  // --- edits, one undo step each
+  // Adds the direction seen at `pixel` of the shown frame to the open polyline, or starts
+  // a polyline with it.
+  Status click(const Vec2& pixel);
+  // Enter or a double click: the open polyline is done (one of a single vertex is dropped).
+  Status endPolyline();
+  // Backspace: the last vertex of the open polyline, else of the last polyline; a polyline
+  // left with no vertex goes.
+  Status deleteLastVertex();
+  // A drag: vertex v moves to the direction seen at `pixel`; consecutive moves of one vertex
+  // are one undo step.
+  Status moveVertex(const TraceVertex& v, const Vec2& pixel);
+  // A polyline left with one vertex goes with it.
+  Status deleteVertex(const TraceVertex& v);
+  Status deletePolyline(int polyline);
+  // Consecutive changes of one polyline's distance are one undo step.
+  Status setDistanceM(int polyline, double distanceM);
+  Status clear();
+
+  // --- selection (not part of the document)
+  // The vertex drawn within nearPx of `pixel` at the view's orientation, the nearest.
+  std::optional<TraceVertex> vertexNear(const Vec2& pixel, double nearPx) const;
+  std::optional<TraceVertex> selected() const;
+  void select(std::optional<TraceVertex> v) { selected_ = v; }
+
+  // --- the snap
+  // Refits the segments seen in the shown frame when the frame or the trace changed (a
+  // segment not in view keeps its last fit). The session calls it after every frame.
+  void update();
+  // The last fit of segment s of polyline p (from vertex s to s + 1).
+  GreatCircleFit fitOf(int polyline, int segment) const;
+  // Polyline p's vertices after the snap (snapPolyline of its fits).
+  std::vector<Vec3> snapped(int polyline) const;
+  size_t segmentCount() const;
+  size_t fittedCount() const;
+  // Every segment as drawn by the site's camera at R_VW.
+  std::vector<TraceSegmentDrawing> drawingAt(const Mat3& R_VW) const;
+  // Where vertex v is drawn at R_VW (as clicked); nullopt behind the camera.
+  std::optional<Vec2> vertexPixel(const TraceVertex& v, const Mat3& R_VW) const;
+
+  // --- the model
+  // The snapped polylines of two vertices or more at their distances from the viewpoint,
+  // in W (core/vision/traced_wireframe.h).
+  Wireframe build(const std::string& name) const;
+  // The file save() writes for `name`: <the spot's folder>/<name>.gltf.
+  Result<std::string> modelPath(const std::string& name) const;
+  // Writes build(name) atomically to modelPath(name) and adds it to the spot's models
+  // (the Site panel's add, undoable), or reloads it when it is one of them already; a file
+  // of that name that is not one of the models is not overwritten. The path written.
+  Result<std::string> save(const std::string& name);
+
+ private:
+  class Change;
+  using SegmentKey = std::array<double, 6>;
+  void apply(TraceState next, std::string description, std::string mergeKey = "");
+  Result<Vec3> directionAt(const Vec2& pixel) const;
+  static SegmentKey keyOf(const Vec3& a, const Vec3& b);
+
+  DocumentFiles& files_;
+  const SourceFeed& feed_;
+  const CalibrationWorkflow& calibration_;
+  SiteSetup& setup_;
+  TraceState state_;
+  bool mode_ = false;
+  double newDistanceM_ = kDefaultDistanceM;
+  GreatCircleFitOptions fitOptions_;
+  std::optional<TraceVertex> selected_;
+  // The fits by their segment's ends (a segment keeps its fit while unchanged), and what
+  // they were fitted to.
+  std::map<SegmentKey, GreatCircleFit> fits_;
+  uint64_t fittedSerial_ = 0, fittedRevision_ = 0;
+  bool fittedOnce_ = false;
+};
+
+}  // namespace vantage

@@ -1,0 +1,282 @@
+// Trace mode driven headless as the tool drives it: the demo project on a panorama of a
+// known facade, the manual head turned to it, a polyline clicked a little off its edges,
+// snapped on the shown frame, saved as a glTF model of the spot and added to the project;
+// every edit one undo step, and every refusal says why.
+#include "core/authoring/trace_editor.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/authoring/authoring_session.h"
+#include "core/sensor/panorama.h"
+#include "core/vision/wireframe.h"
+#include "tests/core/demo_project_fixture.h"
+
+namespace vantage {
+namespace {
+
+using test::TempDir;
+namespace fs = std::filesystem;
+
+AuthoringSessionOptions pausedOptions() {
+  AuthoringSessionOptions o;
+  o.startPaused = true;
+  o.recentFilesPath = "";
+  o.rememberedFoldersPath = "";
+  return o;
+}
+
+void stepOne(AuthoringSession& s) {
+  s.source().stepOne();
+  ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
+}
+
+// A dark facade (60) on a bright sky (210) where the demo's head looks first (azimuth
+// -70 deg): 200 m away, 70 m wide, from 20 m below the eye to 45 m above it.
+constexpr double kFacadeAzimuthDeg = -70.0;
+Vec3 facadeCornerW(int i) {  // bottom-left, top-left, top-right, bottom-right
+  const double xs[4] = {-40, -40, 30, 30}, ys[4] = {-20, 45, 45, -20};
+  return fromEuler(0, 0, kFacadeAzimuthDeg).transpose() * Vec3(xs[i], ys[i], -200);
+}
+
+bool facadeAt(const Mat3& R0, const Vec2& px, int w, int h) {
+  const Vec3 d = R0 * Panorama::directionFromPixel(px, w, h);
+  if (d.z() >= -1e-9) return false;
+  const Vec3 p = d * (-200.0 / d.z());
+  return p.x() >= -40 && p.x() <= 30 && p.y() >= -20 && p.y() <= 45;
+}
+
+// 4096 x 2048 (13.8 px/deg, the camera's 12.6): each pixel that an edge crosses is the
+// average of 4 x 4 samples.
+std::string writeFacadePanorama(const fs::path& path) {
+  constexpr int kW = 4096, kH = 2048;
+  const Mat3 R0 = fromEuler(0, 0, kFacadeAzimuthDeg);
+  cv::Mat corners(kH + 1, kW + 1, CV_8UC1);
+  for (int v = 0; v <= kH; ++v)
+    for (int u = 0; u <= kW; ++u)
+      corners.at<uint8_t>(v, u) = facadeAt(R0, Vec2(u - 0.5, v - 0.5), kW, kH);
+  cv::Mat img(kH, kW, CV_8UC1);
+  for (int v = 0; v < kH; ++v) {
+    for (int u = 0; u < kW; ++u) {
+      const int n = corners.at<uint8_t>(v, u) + corners.at<uint8_t>(v, u + 1) +
+                    corners.at<uint8_t>(v + 1, u) + corners.at<uint8_t>(v + 1, u + 1);
+      int dark = 16 * n / 4;
+      if (n != 0 && n != 4) {
+        dark = 0;
+        for (int k = 0; k < 16; ++k)
+          dark +=
+              facadeAt(R0, Vec2(u - 0.375 + 0.25 * (k % 4), v - 0.375 + 0.25 * (k / 4)), kW, kH);
+      }
+      img.at<uint8_t>(v, u) = static_cast<uint8_t>(210 - 150 * dark / 16);
+    }
+  }
+  EXPECT_TRUE(cv::imwrite(path.string(), img));
+  return path.string();
+}
+
+double angleDeg(const Vec3& a, const Vec3& b) {
+  return radToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
+}
+
+struct FacadeSpot {
+  TempDir dir;
+  std::string project;
+  AuthoringSession session{pausedOptions()};
+  Mat3 R_VW = Mat3::Identity();  // the manual head's, true
+  PinholeCamera camera{CameraIntrinsics::paperCamera()};
+
+  FacadeSpot() {
+    test::useStateDir(dir);
+    project = test::copyDemoProject(dir);
+    const std::string pano = writeFacadePanorama(dir / "facade.png");
+    EXPECT_TRUE(session.open(project));
+    stepOne(session);
+    EXPECT_TRUE(session.setup().setPanorama(pano));
+    session.setManualHead(true);
+    stepOne(session);
+    stepOne(session);
+    R_VW = *session.source().frameTruthR_VW();
+    camera = PinholeCamera(session.site().camera);
+  }
+  // Where a world point is seen in the shown frame.
+  Vec2 seen(const Vec3& pW) const { return camera.project(R_VW * pW).pixel; }
+};
+
+TEST(TraceEditor, TracesAFacadeSnapsItAndSavesItAsAModelOfTheSpot) {
+  FacadeSpot spot;
+  AuthoringSession& s = spot.session;
+  TraceEditor& trace = s.trace();
+  ASSERT_TRUE(trace.viewR_VW()) << trace.viewR_VW().why();
+  EXPECT_LT(angleDeg(trace.viewR_VW()->row(2).transpose(), spot.R_VW.row(2).transpose()), 1e-5);
+  trace.setMode(true);
+
+  // The outline clicked by eye: each corner up to 2 px off, the bottom ends 15 px above the
+  // bottom.
+  const Vec2 offPx[4] = {Vec2(1.5, -15.0), Vec2(-1.6, 1.8), Vec2(2.0, -1.4), Vec2(-1.2, -15.0)};
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(i)) + offPx[i]));
+    EXPECT_EQ(s.files().document().undoDescription(),
+              "Trace vertex " + std::to_string(i + 1) + " of polyline 1");
+  }
+  EXPECT_EQ(trace.state().open, 0);
+  ASSERT_TRUE(trace.endPolyline());
+  EXPECT_EQ(trace.state().open, -1);
+  EXPECT_EQ(trace.segmentCount(), 3u);
+  trace.update();
+  ASSERT_EQ(trace.fittedCount(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    const GreatCircleFit fit = trace.fitOf(0, i);
+    EXPECT_TRUE(fit.ok) << fit.why;
+    std::printf("segment %d: %d/%d edge points, rms %.3f px\n", i, fit.inliers, fit.tried,
+                fit.rmsPx);
+  }
+  const std::vector<Vec3> snapped = trace.snapped(0);
+  ASSERT_EQ(snapped.size(), 4u);
+  for (int i : {1, 2}) {  // the roof corners, where the fitted edges meet
+    const double px =
+        (spot.seen(snapped[static_cast<size_t>(i)]) - spot.seen(facadeCornerW(i))).norm();
+    std::printf("corner %d: clicked %.2f px off, snapped %.3f px off\n", i, offPx[i].norm(), px);
+    EXPECT_LT(px, 0.15) << "corner " << i;
+  }
+  // The drawing: every segment fitted, snapped where the edges are.
+  const std::vector<TraceSegmentDrawing> drawn = trace.drawingAt(spot.R_VW);
+  ASSERT_EQ(drawn.size(), 3u);
+  for (const TraceSegmentDrawing& d : drawn) {
+    EXPECT_TRUE(d.fitted);
+    EXPECT_GE(d.tracedPx.size(), 2u);
+    EXPECT_GE(d.snappedPx.size(), 2u);
+  }
+  EXPECT_EQ(trace.vertexNear(spot.seen(facadeCornerW(1)) + offPx[1], 3.0), TraceVertex(0, 1));
+  EXPECT_EQ(trace.vertexNear(Vec2(5, 5), 3.0), std::nullopt);
+
+  // 200 m away, and saved: a model of the project, drawn at once.
+  ASSERT_TRUE(trace.setDistanceM(0, 150.0));
+  ASSERT_TRUE(trace.setDistanceM(0, 200.0));
+  EXPECT_EQ(s.files().document().undoDescription(), "Set polyline 1 at 200 m");
+  s.undo();  // both distance changes are one step
+  EXPECT_EQ(trace.state().polylines[0].distanceM, TraceEditor::kDefaultDistanceM);
+  s.redo();
+  EXPECT_EQ(trace.state().polylines[0].distanceM, 200.0);
+  const size_t modelsBefore = s.files().project().models.size();
+  const Result<std::string> saved = trace.save("traced facade");
+  ASSERT_TRUE(saved) << saved.why();
+  EXPECT_EQ(*saved, (spot.dir / "traced facade.gltf").string());
+  EXPECT_EQ(s.files().project().models.size(), modelsBefore + 1);
+  EXPECT_EQ(s.files().project().models.back().path, "traced facade.gltf");
+  EXPECT_EQ(s.wireframes().models().size(), modelsBefore + 1);
+  const Wireframe w = loadWireframe(*saved);
+  ASSERT_EQ(w.segments.size(), 3u);
+  const Vec3 eye = s.site().viewpointW;
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR((w.segments[i].aW - eye).norm(), 200.0, 1e-3);
+    if (i + 1 < 3) {
+      EXPECT_LT((w.segments[i].bW - w.segments[i + 1].aW).norm(), 1e-4) << i;
+    }
+  }
+  // The roof line's ends are the facade's roof corners, seen from the viewpoint.
+  EXPECT_LT(angleDeg(w.segments[1].aW - eye, facadeCornerW(1)), 0.01);
+  EXPECT_LT(angleDeg(w.segments[1].bW - eye, facadeCornerW(2)), 0.01);
+  std::printf("saved roof corners %.4f and %.4f deg from the truth\n",
+              angleDeg(w.segments[1].aW - eye, facadeCornerW(1)),
+              angleDeg(w.segments[1].bW - eye, facadeCornerW(2)));
+
+  // Save writes the project with the model; opening it draws the model.
+  ASSERT_TRUE(s.trySave());
+  const Project reread = loadProject(spot.project);
+  EXPECT_EQ(reread.models.back().path, "traced facade.gltf");
+
+  // A second polyline (the bottom edge, 1 vertex dropped by Backspace), saved over the same
+  // file: drawn anew.
+  ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(0)) + Vec2(3, 1)));
+  ASSERT_TRUE(trace.click(Vec2(3, 3)));
+  ASSERT_TRUE(trace.deleteLastVertex());
+  EXPECT_EQ(trace.state().polylines[1].verticesW.size(), 1u);
+  ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(3)) + Vec2(-3, 1)));
+  ASSERT_TRUE(trace.endPolyline());
+  trace.update();
+  EXPECT_TRUE(trace.fitOf(1, 0).ok) << trace.fitOf(1, 0).why;
+  ASSERT_TRUE(trace.save("traced facade"));
+  EXPECT_EQ(s.files().project().models.size(), modelsBefore + 1);
+  EXPECT_EQ(loadWireframe(*saved).segments.size(), 4u);
+  size_t drawnSegments = 0;
+  for (const Wireframe& m : s.wireframes().models()) drawnSegments += m.segments.size();
+  size_t fileSegments = 0;
+  for (size_t i = 0; i < s.wireframes().files().size(); ++i)
+    fileSegments += s.wireframes().fileModel(i)->segments.size();
+  EXPECT_EQ(drawnSegments, fileSegments);
+  EXPECT_EQ(s.wireframes().fileModel(modelsBefore)->segments.size(), 4u);
+
+  // Undo goes back through the trace: the add of the model, then the edits.
+  while (s.files().project().models.size() > modelsBefore) s.undo();
+  EXPECT_EQ(trace.state().polylines.size(), 1u);
+  EXPECT_EQ(s.wireframes().models().size(), modelsBefore);
+  s.undo();  // the distance
+  s.undo();  // the end of polyline 1
+  EXPECT_EQ(trace.state().open, 0);
+  s.undo();  // its last vertex
+  EXPECT_EQ(trace.state().polylines[0].verticesW.size(), 3u);
+  s.redo();
+  EXPECT_EQ(trace.state().polylines[0].verticesW.size(), 4u);
+}
+
+TEST(TraceEditor, EditsAreUndoableAndRefusalsSayWhy) {
+  FacadeSpot spot;
+  AuthoringSession& s = spot.session;
+  TraceEditor& trace = s.trace();
+  ASSERT_TRUE(trace.click(Vec2(100, 100)));
+  ASSERT_TRUE(trace.click(Vec2(300, 110)));
+  ASSERT_TRUE(trace.click(Vec2(320, 300)));
+  // A drag: many moves of one vertex, one undo step.
+  const Vec3 before = trace.state().polylines[0].verticesW[1];
+  for (int k = 1; k <= 5; ++k) ASSERT_TRUE(trace.moveVertex({0, 1}, Vec2(300 + k, 110 + k)));
+  EXPECT_EQ(s.files().document().undoDescription(), "Move traced vertex 2 of polyline 1");
+  EXPECT_LT((spot.seen(trace.state().polylines[0].verticesW[1]) - Vec2(305, 115)).norm(), 1e-6);
+  s.undo();
+  EXPECT_EQ(trace.state().polylines[0].verticesW[1], before);
+  // Deleting the middle vertex joins its neighbours; a polyline left with one vertex goes.
+  ASSERT_TRUE(trace.endPolyline());
+  ASSERT_TRUE(trace.deleteVertex({0, 1}));
+  EXPECT_EQ(trace.state().polylines[0].verticesW.size(), 2u);
+  ASSERT_TRUE(trace.deleteVertex({0, 0}));
+  EXPECT_TRUE(trace.state().polylines.empty());
+  s.undo();
+  EXPECT_EQ(trace.state().polylines.size(), 1u);
+  ASSERT_TRUE(trace.deletePolyline(0));
+  EXPECT_TRUE(trace.state().polylines.empty());
+
+  // A single click ended is dropped.
+  ASSERT_TRUE(trace.click(Vec2(50, 60)));
+  ASSERT_TRUE(trace.endPolyline());
+  EXPECT_TRUE(trace.state().polylines.empty());
+
+  EXPECT_NE(trace.click(Vec2(-30, 10)).why().find("outside the image"), std::string::npos);
+  EXPECT_FALSE(trace.endPolyline());
+  EXPECT_FALSE(trace.deleteVertex({3, 0}));
+  EXPECT_NE(trace.setDistanceM(0, 5).why().find("no polyline 1"), std::string::npos);
+  EXPECT_FALSE(trace.setNewDistanceM(-1));
+  EXPECT_NE(trace.save("empty").why().find("nothing to save"), std::string::npos);
+  ASSERT_TRUE(trace.click(Vec2(100, 100)));
+  ASSERT_TRUE(trace.click(Vec2(300, 110)));
+  EXPECT_NE(trace.save("").why().find("name"), std::string::npos);
+  EXPECT_NE(trace.save("a/b").why().find("letters, digits"), std::string::npos);
+  // A file of that name that is not a model of the spot is not overwritten.
+  std::ofstream(spot.dir / "notes.gltf") << "mine";
+  const Result<std::string> refused = trace.save("notes");
+  EXPECT_NE(refused.why().find("exists and is not one of the spot's models"), std::string::npos)
+      << refused.why();
+  std::ifstream in(spot.dir / "notes.gltf");
+  std::string kept;
+  in >> kept;
+  EXPECT_EQ(kept, "mine");
+
+  // Without an orientation (scripted head, not calibrated), clicks are refused with what to do.
+  s.setManualHead(false);
+  stepOne(s);
+  const Status refusedClick = trace.click(Vec2(100, 100));
+  EXPECT_NE(refusedClick.why().find("calibrate first"), std::string::npos) << refusedClick.why();
+}
+
+}  // namespace
+}  // namespace vantage
