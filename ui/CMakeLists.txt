@@ -40,6 +40,7 @@ add_library(vantage_ui STATIC
   source_choice_dialog.cpp
   source_panel.cpp
   status_bar.cpp
+  trace_panel.cpp
   view_state.h
   vantage_ui.cpp
   vantage_ui.h

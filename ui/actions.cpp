@@ -28,6 +28,19 @@ void autoRefine(AuthoringSession& session, const ViewState& view) {
   session.messages().check(session.autoRefine().start(refinement), "auto-refine");
 }
 
+void toggleLandmarksMode(AuthoringSession& session) {
+  if (!session.isOpen()) return;
+  session.landmarks().toggleMode();
+  if (session.landmarks().mode()) session.trace().setMode(false);
+}
+
+void toggleTraceMode(AuthoringSession& session) {
+  if (!session.isOpen()) return;
+  TraceEditor& trace = session.trace();
+  trace.setMode(!trace.mode());
+  if (trace.mode()) session.landmarks().setMode(false);
+}
+
 void fitImage(ViewState& view) {
   view.zoom = 1.0f;
   view.panPx = ImVec2(0, 0);

@@ -24,6 +24,12 @@ void injectDrift(AuthoringSession& session, const ViewState& view);
 // mounting) fitted to the image edges of the views kept so far; why it cannot start becomes
 // a message.
 void autoRefine(AuthoringSession& session, const ViewState& view);
+// A, View > Landmarks mode and the Landmarks panel's checkbox: landmarks mode on or off (on,
+// Trace mode goes off).
+void toggleLandmarksMode(AuthoringSession& session);
+// T, View > Trace mode and the Trace panel's checkbox: Trace mode on or off (on, landmarks
+// mode goes off: a click does one thing).
+void toggleTraceMode(AuthoringSession& session);
 // 0 and View > Fit image.
 void fitImage(ViewState& view);
 

@@ -127,6 +127,7 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
     drawMatches(session, dl, imageMin, scale);
   else
     drawLandmarks(session, dl, imageMin, scale);
+  if (session.trace().mode()) drawTrace(session, dl, imageMin, scale, hovered);
 
   // The image centre while aligning: the cue clicked is brought here.
   if (calibration.stage() == WorkflowStage::kAligning) {
@@ -148,7 +149,9 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
     dl->AddCircle(toScreen(*picked, imageMin, scale), 7.0f, IM_COL32(0, 255, 255, 255), 0, 2.0f);
   dl->PopClipRect();
 
-  if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left) && !io.KeyAlt) {
+  if (session.trace().mode()) {
+    traceMouse(session, toPixel(io.MousePos, imageMin, scale), scale, hovered && !io.KeyAlt);
+  } else if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left) && !io.KeyAlt) {
     const Vec2 px = toPixel(io.MousePos, imageMin, scale);
     if (calibration.stage() == WorkflowStage::kAligning) {
       session.calibration().centreCueAt(px);
@@ -170,6 +173,79 @@ void ImageView::draw(AuthoringSession& session, ImTextureID texture, ViewState& 
     ImGui::Text("px %.1f, %.1f   zoom %.2fx", px.x(), px.y(), view.zoom * fit);
   }
   ImGui::End();
+}
+
+void ImageView::traceMouse(AuthoringSession& session, const Vec2& px, float scale, bool hovered) {
+  TraceEditor& trace = session.trace();
+  if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) dragging_.reset();
+  if (dragging_ && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
+    const Status moved = trace.moveVertex(*dragging_, px);
+    note_ = moved ? "" : moved.why();
+    return;
+  }
+  if (!hovered) return;
+  if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    // The first click of the two added the vertex; the second ends the polyline there.
+    if (trace.state().open >= 0) (void)trace.endPolyline();
+    return;
+  }
+  if (!ImGui::IsMouseClicked(ImGuiMouseButton_Left)) return;
+  if (const std::optional<TraceVertex> near = trace.vertexNear(px, 6.0 / scale)) {
+    trace.select(near);  // 6 screen px: select it, and a drag moves it
+    dragging_ = near;
+    note_.clear();
+    return;
+  }
+  const Status clicked = trace.click(px);
+  note_ = clicked ? "" : clicked.why();
+}
+
+void ImageView::drawTrace(const AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
+                          float scale, bool hovered) const {
+  const TraceEditor& trace = session.trace();
+  const Result<Mat3> R = trace.viewR_VW();
+  if (!R) return;
+  auto line = [&](const std::vector<Vec2>& px, ImU32 colour, float thickness) {
+    std::vector<ImVec2> pts;
+    for (const Vec2& p : px) pts.push_back(toScreen(p, imageMin, scale));
+    if (pts.size() >= 2)
+      dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), colour, ImDrawFlags_None,
+                      thickness);
+  };
+  // As clicked (thin white), then as snapped: green where fitted, red where not, with why.
+  const std::vector<TraceSegmentDrawing> segments = trace.drawingAt(*R);
+  for (const TraceSegmentDrawing& s : segments)
+    line(s.tracedPx, IM_COL32(255, 255, 255, 140), 1.0f);
+  for (const TraceSegmentDrawing& s : segments) {
+    line(s.snappedPx, s.fitted ? IM_COL32(0, 255, 90, 255) : IM_COL32(255, 60, 60, 255), 2.0f);
+    if (!s.fitted && !s.tracedPx.empty()) {
+      const ImVec2 mid = toScreen(s.tracedPx[s.tracedPx.size() / 2], imageMin, scale);
+      dl->AddText(ImVec2(mid.x + 6, mid.y + 2), IM_COL32(255, 90, 90, 255), s.why.c_str());
+    }
+  }
+  const TraceState& state = trace.state();
+  const std::optional<TraceVertex> selected = trace.selected();
+  for (size_t p = 0; p < state.polylines.size(); ++p) {
+    for (size_t i = 0; i < state.polylines[p].verticesW.size(); ++i) {
+      const TraceVertex v{static_cast<int>(p), static_cast<int>(i)};
+      const std::optional<Vec2> px = trace.vertexPixel(v, *R);
+      if (!px) continue;
+      const ImVec2 c = toScreen(*px, imageMin, scale);
+      const bool isSelected = selected == v;
+      const float h = isSelected ? 5.0f : 3.0f;
+      dl->AddRect(ImVec2(c.x - h, c.y - h), ImVec2(c.x + h, c.y + h),
+                  isSelected ? IM_COL32(255, 230, 0, 255) : IM_COL32(0, 220, 255, 255), 0.0f, 0,
+                  isSelected ? 2.0f : 1.0f);
+    }
+  }
+  // The segment the next click makes, from the open polyline's last vertex to the cursor.
+  if (hovered && state.open >= 0 && static_cast<size_t>(state.open) < state.polylines.size()) {
+    const int last =
+        static_cast<int>(state.polylines[static_cast<size_t>(state.open)].verticesW.size()) - 1;
+    if (const std::optional<Vec2> px = trace.vertexPixel({state.open, last}, *R))
+      dl->AddLine(toScreen(*px, imageMin, scale), ImGui::GetIO().MousePos,
+                  IM_COL32(0, 220, 255, 160), 1.0f);
+  }
 }
 
 void ImageView::drawLandmarks(const AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,

@@ -5,6 +5,7 @@
 
 #include <imgui.h>
 
+#include <optional>
 #include <string>
 
 #include "core/authoring/authoring_session.h"
@@ -23,7 +24,12 @@ class ImageView {
                      float scale) const;
   void drawMatches(const AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin,
                    float scale) const;
-  std::string note_;  // why the last landmark click added nothing
+  void drawTrace(const AuthoringSession& session, ImDrawList* dl, ImVec2 imageMin, float scale,
+                 bool hovered) const;
+  // Trace mode's clicks, double clicks and drags.
+  void traceMouse(AuthoringSession& session, const Vec2& px, float scale, bool hovered);
+  std::string note_;                     // why the last landmark or trace click added nothing
+  std::optional<TraceVertex> dragging_;  // the traced vertex the left button holds
   void drawLoupe(const AuthoringSession& session, ImTextureID texture, const ViewState& view,
                  ImVec2 imageMin, float scale, ImVec2 mouse) const;
 };

@@ -74,7 +74,7 @@ void LandmarkPanel::draw(AuthoringSession& session, ViewState& view, ThumbnailSo
   }
   LandmarkEditor& editor = session.landmarks();
   bool mode = editor.mode();
-  if (ImGui::Checkbox("Landmarks mode [A]", &mode)) editor.toggleMode();
+  if (ImGui::Checkbox("Landmarks mode [A]", &mode)) toggleLandmarksMode(session);
   ImGui::SameLine();
   if (ImGui::Button(view.showVerification ? "Hide verification [V]" : "Verify [V]"))
     toggleVerification(session, view);

@@ -64,7 +64,9 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
     ImGui::MenuItem("Loupe", "M", &view.loupe);
     const bool open = session.isOpen();
     if (ImGui::MenuItem("Landmarks mode", "A", open && session.landmarks().mode(), open))
-      session.landmarks().toggleMode();
+      toggleLandmarksMode(session);
+    if (ImGui::MenuItem("Trace mode", "T", open && session.trace().mode(), open))
+      toggleTraceMode(session);
     if (ImGui::MenuItem("Verification", "V", view.showVerification, open))
       toggleVerification(session, view);
     if (ImGui::MenuItem("Site panel", "S", view.showSite, open)) toggleSitePanel(view);

@@ -159,6 +159,22 @@ class VerificationPanel {
   void draw(AuthoringSession& session, ViewState& view, ImVec2 pos, ImVec2 size);
 };
 
+// Trace mode: how to trace, the orientation clicks are taken at, the polylines with their
+// distances and the snap of each segment (or why not), the selected vertex, and the save
+// of the traced model into the spot.
+class TracePanel {
+ public:
+  void draw(AuthoringSession& session, ImVec2 pos, ImVec2 size);
+  // W in Trace mode and the Save model button: the traced model under the typed name.
+  void save(AuthoringSession& session);
+
+ private:
+  uint64_t shownOpen_ = 0;  // the session's openCount() the message belongs to
+  char name_[128] = "traced";
+  std::string message_;
+  bool savedOk_ = false;
+};
+
 void drawHelpWindow(ViewState& view);
 
 }  // namespace vantage::ui

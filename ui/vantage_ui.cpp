@@ -27,6 +27,10 @@ void VantageUi::draw(AuthoringSession& session, ImTextureID texture,
     if (view_.focusSiteCamera) site_.focusCamera();
     view_.focusSiteCamera = false;
     site_.draw(session, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, bodyH - calH));
+  } else if (session.isOpen() && session.trace().mode()) {
+    const float calH = bodyH * 0.30f;
+    calibration_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
+    trace_.draw(session, ImVec2(sideX, top + calH), ImVec2(kSidePanelWidth, bodyH - calH));
   } else if (session.isOpen() && session.landmarks().mode()) {
     const float calH = bodyH * 0.26f;
     calibration_.draw(session, view_, ImVec2(sideX, top), ImVec2(kSidePanelWidth, calH));
@@ -98,7 +102,22 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
   LandmarkEditor& landmarks = session.landmarks();
   CalibrationWorkflow& calibration = session.calibration();
   SourceFeed& source = session.source();
-  if (key == keys::letter('A') && !e.repeat) landmarks.toggleMode();
+  if (key == keys::letter('A') && !e.repeat) toggleLandmarksMode(session);
+  if (key == keys::letter('T') && !e.repeat) toggleTraceMode(session);
+  TraceEditor& trace = session.trace();
+  if (trace.mode()) {
+    // Trace mode's keys; a refusal (nothing to end or delete) is said in the panel's list.
+    if (key == keys::kEnter || key == keys::kKeypadEnter) (void)trace.endPolyline();
+    if (key == keys::kBackspace) (void)trace.deleteLastVertex();
+    if (key == keys::letter('W') && !e.repeat) trace_.save(session);
+    if (key == keys::kDelete && trace.selected()) (void)trace.deleteVertex(*trace.selected());
+    if (key == keys::kEscape) {
+      if (trace.state().open >= 0)
+        (void)trace.endPolyline();
+      else
+        trace.select(std::nullopt);
+    }
+  }
   if (key == keys::letter('V') && !e.repeat) toggleVerification(session, view_);
   if (key == keys::letter('S') && !e.repeat) toggleSitePanel(view_);
   if (key == keys::letter('D') && !e.repeat && view_.showVerification) injectDrift(session, view_);

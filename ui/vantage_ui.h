@@ -40,6 +40,7 @@ class VantageUi {
   SourcePanel source_;
   AssistantPanel assistant_;
   LandmarkPanel landmarks_;
+  TracePanel trace_;
   VerificationPanel verificationPanel_;
   StatusBar status_;
 };

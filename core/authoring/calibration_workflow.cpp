@@ -120,8 +120,10 @@ std::string CalibrationWorkflow::noModelAdvice(const SourceSettings& source) con
             "and press Space.";
   return "No wireframe model: nothing on the image to align to. " + how +
          " Then tune theta_SV with the assistant's landmark clicks (P pauses; Shift+click the "
-         "same point in several views, Fit). Or trace a model first (vantage-trace on the "
-         "panorama, docs/tracing-models.md) and add it in the Site panel (S, or View > Site "
+         "same point in several views, Fit). Or trace a model first: T (View > Trace mode), "
+         "with the simulator's head turned by hand (H) or after calibrating, click polylines "
+         "along building edges and Save model; it is added to the spot and drawn at once "
+         "(or vantage-trace on the panorama, docs/tracing-models.md, then add it in the Site "
          "panel).";
 }
 

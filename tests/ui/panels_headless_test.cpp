@@ -5,6 +5,7 @@
 #include <imgui.h>
 
 #include "core/site/site_file.h"
+#include "core/vision/wireframe.h"
 #include "tests/core/demo_project_fixture.h"
 #include "tests/ui/headless_imgui.h"
 #include "ui/keys.h"
@@ -283,6 +284,89 @@ TEST(PanelsHeadless, AlignmentScoreAndAutoRefineInTheCalibrationPanel) {
   ASSERT_TRUE(s.autoRefine().last());
   EXPECT_EQ(s.autoRefine().last()->refinement, CalibrationRefinement::kFull);
   EXPECT_TRUE(s.autoRefine().last()->applied) << s.autoRefine().last()->message;
+}
+
+// T enters Trace mode (the Trace panel replaces source and assistant); clicks on the image
+// trace a polyline, a double click ends it, a drag moves a vertex, Backspace and Ctrl+Z
+// undo, W saves the model into the spot and the overlay draws it.
+TEST(PanelsHeadless, TraceModeClicksAPolylineAndSavesTheModel) {
+  test::TempDir dir;
+  test::useStateDir(dir);
+  AuthoringSessionOptions o;
+  o.startPaused = true;
+  o.recentFilesPath = "";
+  o.rememberedFoldersPath = "";
+  AuthoringSession s(o);
+  ASSERT_TRUE(s.open(test::copyDemoProject(dir)));
+  HeadlessImGui imgui;
+  ui::VantageUi ui;
+  s.source().stepOne();
+  ASSERT_TRUE(s.waitForFrame(0.0));
+  imgui.frame(ui, s, ui::keys::letter('H'));  // the head by hand: its orientation is known
+  release(imgui, ui, s);
+  s.source().stepOne();
+  ASSERT_TRUE(s.waitForFrame(0.0));
+  imgui.frame(ui, s, ui::keys::letter('T'));
+  release(imgui, ui, s);
+  ASSERT_TRUE(s.trace().mode());
+  ASSERT_TRUE(s.trace().viewR_VW()) << s.trace().viewR_VW().why();
+  const ui::ViewState& v = ui.view();
+  const auto screenOf = [&](const Vec2& p) {
+    return ImVec2(v.imageMinPx.x + (static_cast<float>(p.x()) + 0.5f) * v.imageScale,
+                  v.imageMinPx.y + (static_cast<float>(p.y()) + 0.5f) * v.imageScale);
+  };
+  const auto seen = [&](const TraceVertex& tv) {
+    return *s.trace().vertexPixel(tv, *s.trace().viewR_VW());
+  };
+  const Vec2 clicks[3] = {Vec2(100, 120), Vec2(320, 100), Vec2(500, 300)};
+  for (const Vec2& p : clicks) {
+    click(imgui, ui, s, screenOf(p));
+    for (int i = 0; i < 30; ++i) imgui.frame(ui, s);  // slower than a double click
+  }
+  ASSERT_EQ(s.trace().state().polylines.size(), 1u);
+  ASSERT_EQ(s.trace().state().polylines[0].verticesW.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_LT((seen({0, i}) - clicks[i]).norm(), 1.0) << i;
+  // A double click on the last vertex ends the polyline, adding nothing.
+  click(imgui, ui, s, screenOf(clicks[2] + Vec2(30, 30)));
+  click(imgui, ui, s, screenOf(clicks[2] + Vec2(30, 30)));
+  EXPECT_EQ(s.trace().state().open, -1);
+  EXPECT_EQ(s.trace().state().polylines[0].verticesW.size(), 4u);
+  for (int i = 0; i < 30; ++i) imgui.frame(ui, s);
+  // Backspace takes the last vertex back.
+  imgui.frame(ui, s, ui::keys::kBackspace);
+  release(imgui, ui, s);
+  EXPECT_EQ(s.trace().state().polylines[0].verticesW.size(), 3u);
+  // A drag of the middle vertex moves it, one undo step.
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = screenOf(clicks[1]);
+  imgui.frame(ui, s);
+  io.MouseDown[0] = true;
+  imgui.frame(ui, s);
+  for (int k = 1; k <= 10; ++k) {
+    io.MousePos = screenOf(clicks[1] + Vec2(2.0 * k, 1.0 * k));
+    imgui.frame(ui, s);
+  }
+  io.MouseDown[0] = false;
+  imgui.frame(ui, s);
+  EXPECT_EQ(s.trace().selected(), TraceVertex(0, 1));
+  EXPECT_LT((seen({0, 1}) - (clicks[1] + Vec2(20, 10))).norm(), 1.5);
+  EXPECT_EQ(s.trace().state().polylines[0].verticesW.size(), 3u);
+  imgui.frame(ui, s, ui::keys::letter('Z'), false, /*ctrl=*/true);
+  release(imgui, ui, s);
+  EXPECT_LT((seen({0, 1}) - clicks[1]).norm(), 1.0);
+  // W saves the model into the spot: a model of the project, drawn at once.
+  const size_t models = s.wireframes().models().size();
+  imgui.frame(ui, s, ui::keys::letter('W'));
+  release(imgui, ui, s);
+  ASSERT_TRUE(std::filesystem::exists(dir / "traced.gltf"));
+  EXPECT_EQ(s.wireframes().models().size(), models + 1);
+  EXPECT_EQ(s.files().project().models.back().path, "traced.gltf");
+  EXPECT_EQ(loadWireframe((dir / "traced.gltf").string()).segments.size(), 2u);
+  for (int i = 0; i < 5; ++i) EXPECT_GT(imgui.frame(ui, s)->TotalVtxCount, 1000);
+  // A leaves Trace mode for landmarks mode: a click does one thing.
+  imgui.frame(ui, s, ui::keys::letter('A'));
+  release(imgui, ui, s);
+  EXPECT_FALSE(s.trace().mode());
 }
 
 }  // namespace

@@ -324,6 +324,7 @@ TEST(SiteSetup, ModelsAreAddedRemovedAndPlacedInUndoableSteps) {
       << advice;
   EXPECT_NE(advice.find("assistant's landmark clicks"), std::string::npos) << advice;
   EXPECT_NE(advice.find("trace a model first"), std::string::npos) << advice;
+  EXPECT_NE(advice.find("Trace mode"), std::string::npos) << advice;
   s.undo();
   EXPECT_EQ(s.wireframes().models().size(), 1u);
 

@@ -1,0 +1,121 @@
+#include <cstdio>
+
+#include "core/util/message_text.h"
+#include "ui/actions.h"
+#include "ui/panels.h"
+
+namespace vantage::ui {
+
+namespace {
+
+const ImVec4 kWarn(1.0f, 0.6f, 0.2f, 1.0f);
+const ImVec4 kGood(0.4f, 1.0f, 0.5f, 1.0f);
+
+}  // namespace
+
+void TracePanel::save(AuthoringSession& session) {
+  if (!session.isOpen()) return;
+  const Result<std::string> saved = session.trace().save(name_);
+  message_ = saved ? "saved " + terminalSafe(*saved) +
+                         ", drawn as a model of the spot (Ctrl+S saves the project with it)"
+                   : saved.why();
+  savedOk_ = saved.ok();
+}
+
+void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
+  ImGui::SetNextWindowPos(pos, ImGuiCond_Always);
+  ImGui::SetNextWindowSize(size, ImGuiCond_Always);
+  ImGui::Begin("Trace", nullptr,
+               ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
+  if (!session.isOpen()) {
+    ImGui::End();
+    return;
+  }
+  if (shownOpen_ != session.openCount()) {
+    shownOpen_ = session.openCount();
+    message_.clear();
+  }
+  TraceEditor& trace = session.trace();
+  bool mode = trace.mode();
+  if (ImGui::Checkbox("Trace mode [T]", &mode)) toggleTraceMode(session);
+  const Result<Mat3> R = trace.viewR_VW();
+  if (!R) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kWarn);
+    ImGui::TextWrapped("%s", R.why().c_str());
+    ImGui::PopStyleColor();
+  } else {
+    const EulerZXY e = toEuler(*R);
+    ImGui::Text(
+        "at %s: azimuth %.2f, pitch %.2f, roll %.2f deg",
+        session.calibration().calibratedR_VW() ? "the calibrated sensor" : "the manual head",
+        e.azimuthDeg, e.pitchDeg, e.rollDeg);
+  }
+  ImGui::TextWrapped(
+      "Click along a building edge; Enter or a double click ends the polyline, Backspace "
+      "deletes its last vertex. Drag a vertex to move it; Delete removes the selected one. "
+      "Each segment snaps to the image edge under it (green), or says why not (red).");
+
+  double newDistance = trace.newDistanceM();
+  ImGui::SetNextItemWidth(120);
+  if (ImGui::InputDouble("new polylines at (m)", &newDistance, 10.0, 100.0, "%.1f"))
+    session.messages().check(trace.setNewDistanceM(newDistance), "distance");
+  ImGui::Separator();
+
+  const TraceState& state = trace.state();
+  ImGui::Text("%zu polylines, %zu segments, %zu snapped", state.polylines.size(),
+              trace.segmentCount(), trace.fittedCount());
+  ImGui::BeginChild("trace-list", ImVec2(0, -ImGui::GetFrameHeightWithSpacing() * 4.5f), false);
+  std::optional<int> remove;
+  for (size_t p = 0; p < state.polylines.size(); ++p) {
+    const TracePolyline& line = state.polylines[p];
+    const int pi = static_cast<int>(p);
+    ImGui::PushID(pi);
+    ImGui::Text("%zu: %zu vertices%s", p + 1, line.verticesW.size(),
+                state.open == pi ? " (tracing)" : "");
+    ImGui::SameLine();
+    double distance = line.distanceM;
+    ImGui::SetNextItemWidth(110);
+    if (ImGui::InputDouble("m##distance", &distance, 10.0, 100.0, "%.1f"))
+      session.messages().check(trace.setDistanceM(pi, distance), "distance");
+    ImGui::SameLine();
+    if (ImGui::SmallButton("delete")) remove = pi;
+    for (size_t i = 0; i + 1 < line.verticesW.size(); ++i) {
+      const GreatCircleFit fit = trace.fitOf(pi, static_cast<int>(i));
+      if (fit.ok)
+        ImGui::TextColored(kGood, "   segment %zu: snapped, %d/%d edge points, rms %.2f px", i + 1,
+                           fit.inliers, fit.tried, fit.rmsPx);
+      else
+        ImGui::TextColored(kWarn, "   segment %zu: not snapped: %s", i + 1, fit.why.c_str());
+    }
+    ImGui::PopID();
+  }
+  ImGui::EndChild();
+  if (remove) session.messages().check(trace.deletePolyline(*remove), "delete");
+
+  const std::optional<TraceVertex> selected = trace.selected();
+  ImGui::BeginDisabled(!selected);
+  if (ImGui::Button("Delete vertex [Del]") && selected)
+    session.messages().check(trace.deleteVertex(*selected), "delete vertex");
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(state.open < 0);
+  if (ImGui::Button("End polyline [Enter]")) session.messages().check(trace.endPolyline(), "end");
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  if (ImGui::Button("Clear")) session.messages().check(trace.clear(), "clear");
+
+  ImGui::SetNextItemWidth(180);
+  ImGui::InputText("model name", name_, sizeof name_);
+  ImGui::SameLine();
+  if (ImGui::Button("Save model [W]")) save(session);
+  if (const Result<std::string> path = trace.modelPath(name_))
+    ImGui::TextDisabled("%s", terminalSafe(*path).c_str());
+  if (!message_.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, savedOk_ ? kGood : kWarn);
+    ImGui::TextWrapped("%s", message_.c_str());
+    ImGui::PopStyleColor();
+  }
+  ImGui::End();
+}
+
+}  // namespace vantage::ui
