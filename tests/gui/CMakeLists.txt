@@ -43,4 +43,11 @@ if(XVFB_RUN AND XDOTOOL)
                    ${PROJECT_SOURCE_DIR}/models/portland-rooftop.gltf)
   set_tests_properties(gui/vantage_site_panel PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
                        TIMEOUT 120)
+  # Trace mode: a polyline clicked along the demo's edges, snapped, saved as a model.
+  add_test(NAME gui/vantage_trace
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash
+                   ${CMAKE_CURRENT_SOURCE_DIR}/vantage_trace_test.sh $<TARGET_FILE:vantage>
+                   $<TARGET_FILE:vantage_window_check>)
+  set_tests_properties(gui/vantage_trace PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
+                       TIMEOUT 120)
 endif()

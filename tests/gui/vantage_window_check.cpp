@@ -1,6 +1,6 @@
 // The Xvfb window test's helper (tests/gui/vantage_window_test.sh):
-//   prepare DIR            writes DIR/project.json + site.json: the demo, sensor tilt error 0,
-//                          a 60 s calibration hold
+//   prepare DIR [HFOV]     writes DIR/project.json + site.json: the demo, sensor tilt error 0,
+//                          a 60 s calibration hold; with HFOV a 640 x 480 camera of HFOV deg
 //   verify DIR THETA_SV    the saved site against the truth of the same simulator (same
 //                          settings and seed: same mounting): phi_SV, psi_SV within 0.1 deg,
 //                          theta_SV as nudged, theta_TW by eq. (11)
@@ -27,11 +27,18 @@
 //                          with a HFOV deg camera (the demo's vertical one), its project draws
 //                          the demo's model and MODEL; PNG shows the view through the new
 //                          camera (correlation above 0.9, 0.1 above the demo camera's)
+//   tracechain DIR N       a chain of N connected segments of DIR's models, long and turning
+//                          at each vertex, as seen in the hold's first frame: its N + 1
+//                          vertices ("x y" per line, 1.5 px off: where an operator clicks)
+//   traced DIR NAME N      what Trace mode saved: DIR/project.json lists NAME.gltf, which
+//                          holds N segments along that chain at 100 m, each corner within
+//                          0.1 deg of the model's, each end within 0.1 deg of its edge
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -40,11 +47,13 @@
 #include <string>
 #include <vector>
 
+#include "core/authoring/model_placement.h"
 #include "core/authoring/project_file.h"
 #include "core/authoring/project_source.h"
 #include "core/sensor/sensor_calibration.h"
 #include "core/sim/simulator.h"
 #include "core/site/site_file.h"
+#include "core/vision/wireframe.h"
 
 using namespace vantage;
 namespace fs = std::filesystem;
@@ -56,7 +65,7 @@ int fail(const std::string& what) {
   return 1;
 }
 
-int prepare(const std::string& dir) {
+int prepare(const std::string& dir, double hfovDeg = 0.0) {
   const std::string demo = std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/project.json";
   Project project = loadProject(demo);
   for (ProjectModel& m : project.models) m.path = resolveProjectPath(demo, m.path);
@@ -66,6 +75,11 @@ int prepare(const std::string& dir) {
   fs::copy_file(std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/site.json", dir + "/site.json",
                 fs::copy_options::overwrite_existing);
   saveProject(project, dir + "/project.json");
+  if (hfovDeg > 0) {
+    Site site = loadSite(dir + "/site.json");
+    site.camera = CameraIntrinsics::fromFov(640, 480, hfovDeg);
+    saveSite(site, dir + "/site.json");
+  }
   return 0;
 }
 
@@ -174,6 +188,135 @@ int corners(const std::string& dir, int count) {
   cv::goodFeaturesToTrack(step.image, found, count, 0.05, 70.0, mask, 5);
   for (const cv::Point2f& c : found) std::printf("%.1f %.1f\n", c.x, c.y);
   return found.size() >= 4 ? 0 : fail("fewer than 4 corners in the hold's view");
+}
+
+// The vertices (W) of a chain of `count` connected model segments seen well in the hold's
+// first frame: every vertex 40 px inside the image, every segment 40 px long or more, a turn
+// of 20 deg or more at each inner vertex (a corner the snap can find). Empty when none.
+std::vector<Vec3> traceChain(const std::string& dir, int count, Mat3* R_VW) {
+  const std::string projectPath = dir + "/project.json";
+  const Project project = loadProject(projectPath);
+  const Site site = loadSite(resolveProjectPath(projectPath, project.sitePath));
+  Simulator sim = projectSimulator(dir, 1.0);
+  SourceStep step;
+  if (!sim.next(step) || !step.truth) return {};
+  *R_VW = step.truth->R_VW.toRotationMatrix();
+  const PinholeCamera camera(site.camera);
+  std::vector<WireframeSegment> segments;
+  for (const ProjectModel& m : project.models) {
+    const Wireframe w =
+        placeWireframe(loadWireframe(resolveProjectPath(projectPath, m.path)), m.placement);
+    segments.insert(segments.end(), w.segments.begin(), w.segments.end());
+  }
+  auto seen = [&](const Vec3& pW, Vec2* px) {
+    const Projection p = camera.project(*R_VW * (pW - site.viewpointW));
+    *px = p.pixel;
+    return p.inImage() && camera.isInside(p.pixel, 40.0);
+  };
+  // Depth-first over the segments, each used once, joined where ends meet (1 mm).
+  std::vector<Vec3> chain;
+  std::vector<char> used(segments.size(), 0);
+  std::function<bool(const Vec3&)> extend = [&](const Vec3& end) {
+    if (static_cast<int>(chain.size()) == count + 1) return true;
+    for (size_t i = 0; i < segments.size(); ++i) {
+      if (used[i]) continue;
+      for (int flip = 0; flip < 2; ++flip) {
+        const Vec3 a = flip ? segments[i].bW : segments[i].aW;
+        const Vec3 b = flip ? segments[i].aW : segments[i].bW;
+        if ((a - end).norm() > 1e-3) continue;
+        Vec2 pa, pb;
+        if (!seen(a, &pa) || !seen(b, &pb) || (pb - pa).norm() < 40.0) continue;
+        if (chain.size() >= 2) {
+          Vec2 pp;
+          seen(chain[chain.size() - 2], &pp);
+          const Vec2 u = (pa - pp).normalized(), v = (pb - pa).normalized();
+          if (std::abs(u.x() * v.y() - u.y() * v.x()) < std::sin(20.0 * kPi / 180)) continue;
+        }
+        used[i] = 1;
+        chain.push_back(b);
+        if (extend(b)) return true;
+        chain.pop_back();
+        used[i] = 0;
+      }
+    }
+    return false;
+  };
+  for (size_t i = 0; i < segments.size(); ++i) {
+    for (const Vec3& start : {segments[i].aW, segments[i].bW}) {
+      Vec2 px;
+      if (!seen(start, &px)) continue;
+      chain = {start};
+      if (extend(start)) return chain;
+    }
+  }
+  return {};
+}
+
+int tracechain(const std::string& dir, int count) {
+  Mat3 R_VW;
+  const std::vector<Vec3> chain = traceChain(dir, count, &R_VW);
+  if (chain.empty()) return fail("no chain of " + std::to_string(count) + " segments in view");
+  const Project project = loadProject(dir + "/project.json");
+  const Site site = loadSite(resolveProjectPath(dir + "/project.json", project.sitePath));
+  const PinholeCamera camera(site.camera);
+  for (const Vec3& p : chain) {
+    const Vec2 px = camera.project(R_VW * (p - site.viewpointW)).pixel + Vec2(1.5, -1.0);
+    std::printf("%.1f %.1f\n", px.x(), px.y());
+  }
+  return 0;
+}
+
+int traced(const std::string& dir, const std::string& name, int count) {
+  const std::string projectPath = dir + "/project.json";
+  const Project project = loadProject(projectPath);
+  const Site site = loadSite(resolveProjectPath(projectPath, project.sitePath));
+  bool listed = false;
+  for (const ProjectModel& m : project.models) listed = listed || m.path == name + ".gltf";
+  if (!listed) return fail(projectPath + " does not list " + name + ".gltf");
+  // The chain as it was before the traced model was added: the project's other models.
+  Mat3 R_VW;
+  const std::string model = dir + "/" + name + ".gltf";
+  const fs::path aside = fs::path(dir) / "traced-check";
+  fs::create_directories(aside);
+  Project others = project;
+  others.models.clear();
+  for (const ProjectModel& m : project.models)
+    if (m.path != name + ".gltf") others.models.push_back(m);
+  for (ProjectModel& m : others.models) m.path = resolveProjectPath(projectPath, m.path);
+  others.sitePath = resolveProjectPath(projectPath, project.sitePath);
+  others.source.simulator.panorama = findPanorama(project.source.simulator.panorama, projectPath);
+  saveProject(others, (aside / "project.json").string());
+  const std::vector<Vec3> chain = traceChain(aside.string(), count, &R_VW);
+  if (chain.empty()) return fail("no chain to compare with");
+  const Wireframe w = loadWireframe(model);
+  std::printf("%s: %zu segments\n", model.c_str(), w.segments.size());
+  if (static_cast<int>(w.segments.size()) != count)
+    return fail("expected " + std::to_string(count) + " segments");
+  const double pxPerDeg = site.camera.fx * kPi / 180;
+  auto deg = [](double c) { return std::acos(std::clamp(c, -1.0, 1.0)) * 180 / kPi; };
+  double worst = 0;
+  for (int i = 0; i <= count; ++i) {
+    const Vec3 p = i < count ? w.segments[static_cast<size_t>(i)].aW
+                             : w.segments[static_cast<size_t>(count - 1)].bW;
+    const Vec3 d = (p - site.viewpointW).normalized();
+    if (std::abs((p - site.viewpointW).norm() - 100.0) > 1e-3)
+      return fail("a vertex is not at 100 m");
+    const Vec3 m = (chain[static_cast<size_t>(i)] - site.viewpointW).normalized();
+    double off = 0;
+    if (i > 0 && i < count) {
+      off = deg(d.dot(m));  // a corner: where the two edges meet
+      std::printf("corner %d: %.4f deg (%.2f px) from the model's\n", i, off, off * pxPerDeg);
+    } else {
+      // An end: on its edge's great circle (along it, where it was clicked).
+      const Vec3 other =
+          (chain[static_cast<size_t>(i == 0 ? 1 : count - 1)] - site.viewpointW).normalized();
+      off = 90.0 - deg(std::abs(d.dot(m.cross(other).normalized())));
+      std::printf("end %d: %.4f deg (%.2f px) off the model's edge\n", i, off, off * pxPerDeg);
+    }
+    worst = std::max(worst, off);
+  }
+  if (worst > 0.1) return fail("a traced vertex is more than 0.1 deg from the model's");
+  return 0;
 }
 
 int mounting(const std::string& dir) {
@@ -401,11 +544,14 @@ int main(int argc, char** argv) {
   try {
     const std::string cmd = argc > 1 ? argv[1] : "";
     if (cmd == "prepare" && argc == 3) return prepare(argv[2]);
+    if (cmd == "prepare" && argc == 4) return prepare(argv[2], std::stod(argv[3]));
     if (cmd == "verify" && argc == 4) return verify(argv[2], std::stod(argv[3]));
     if (cmd == "refined" && argc == 4) return refined(argv[2], std::stod(argv[3]));
     if (cmd == "screenshot" && argc == 3) return screenshot(argv[2]);
     if (cmd == "corners" && argc == 4) return corners(argv[2], std::stoi(argv[3]));
     if (cmd == "mounting" && argc == 3) return mounting(argv[2]);
+    if (cmd == "tracechain" && argc == 4) return tracechain(argv[2], std::stoi(argv[3]));
+    if (cmd == "traced" && argc == 5) return traced(argv[2], argv[3], std::stoi(argv[4]));
     if (cmd == "landmarks" && argc == 4) return landmarks(argv[2], std::stoi(argv[3]));
     if (cmd == "track" && argc == 5) return track(argv[2], std::stod(argv[3]), std::stod(argv[4]));
     if (cmd == "newspot" && argc == 6)
