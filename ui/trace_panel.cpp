@@ -59,6 +59,10 @@ void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
   ImGui::SetNextItemWidth(120);
   if (ImGui::InputDouble("new polylines at (m)", &newDistance, 10.0, 100.0, "%.1f"))
     session.messages().check(trace.setNewDistanceM(newDistance), "distance");
+  GreatCircleFitOptions snap = trace.fitOptions();
+  ImGui::SetNextItemWidth(120);
+  if (ImGui::InputDouble("snap search (+- px)", &snap.searchPx, 1.0, 5.0, "%.1f"))
+    session.messages().check(trace.setFitOptions(snap), "snap");
   ImGui::Separator();
 
   const TraceState& state = trace.state();

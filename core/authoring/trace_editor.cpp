@@ -89,6 +89,19 @@ Result<Mat3> TraceEditor::viewR_VW() const {
       "the simulator's head by hand (H, manual head)"};
 }
 
+GreatCircleFitOptions TraceEditor::defaultFitOptions() {
+  GreatCircleFitOptions o;
+  o.searchPx = 5.0;
+  return o;
+}
+
+Status TraceEditor::setFitOptions(const GreatCircleFitOptions& options) {
+  if (std::string why = options.check(); !why.empty()) return Failure{"snap: " + why};
+  fitOptions_ = options;
+  fittedOnce_ = false;  // refit with them
+  return Done{};
+}
+
 Status TraceEditor::setNewDistanceM(double distanceM) {
   if (!(distanceM > 0) || !std::isfinite(distanceM))
     return Failure{"the distance must be a positive number of metres"};
@@ -242,7 +255,7 @@ TraceEditor::SegmentKey TraceEditor::keyOf(const Vec3& a, const Vec3& b) {
 
 void TraceEditor::update() {
   const uint64_t revision = files_.document().revision();
-  if (!feed_.hasFrame() || feed_.frameImage().empty() || segmentCount() == 0) return;
+  if (!mode_ || !feed_.hasFrame() || feed_.frameImage().empty() || segmentCount() == 0) return;
   if (fittedOnce_ && fittedSerial_ == feed_.frameSerial() && fittedRevision_ == revision) return;
   const Result<Mat3> R = viewR_VW();
   if (!R) return;

@@ -74,7 +74,10 @@ class TraceEditor {
   // The distance new polylines get (metres, > 0).
   double newDistanceM() const { return newDistanceM_; }
   Status setNewDistanceM(double distanceM);
-  GreatCircleFitOptions& fitOptions() { return fitOptions_; }
+  // The snap's settings: searchPx 5 by default (a click on the frame is less sure than one
+  // on vantage-trace's enlarged crops, 3). A change refits at the next update().
+  const GreatCircleFitOptions& fitOptions() const { return fitOptions_; }
+  Status setFitOptions(const GreatCircleFitOptions& options);
 
   // --- edits, one undo step each
   // Adds the direction seen at `pixel` of the shown frame to the open polyline, or starts
@@ -102,8 +105,9 @@ class TraceEditor {
   void select(std::optional<TraceVertex> v) { selected_ = v; }
 
   // --- the snap
-  // Refits the segments seen in the shown frame when the frame or the trace changed (a
-  // segment not in view keeps its last fit). The session calls it after every frame.
+  // In Trace mode: refits the segments seen in the shown frame when the frame, the trace or
+  // the settings changed (a segment not in view keeps its last fit). The session calls it
+  // after every frame.
   void update();
   // The last fit of segment s of polyline p (from vertex s to s + 1).
   GreatCircleFit fitOf(int polyline, int segment) const;
@@ -141,7 +145,8 @@ class TraceEditor {
   TraceState state_;
   bool mode_ = false;
   double newDistanceM_ = kDefaultDistanceM;
-  GreatCircleFitOptions fitOptions_;
+  GreatCircleFitOptions fitOptions_ = defaultFitOptions();
+  static GreatCircleFitOptions defaultFitOptions();
   std::optional<TraceVertex> selected_;
   // The fits by their segment's ends (a segment keeps its fit while unchanged), and what
   // they were fitted to.

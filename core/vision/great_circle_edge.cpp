@@ -61,7 +61,8 @@ std::optional<double> CameraFrameSampler::grey(const Vec3& dW) const {
 double CameraFrameSampler::radPerPx() const { return 1.0 / camera_.intrinsics().fx; }
 
 std::string GreatCircleFitOptions::check() const {
-  if (!(searchPx >= 0.5 && searchPx <= 50)) return "searchPx must be 0.5 to 50 px";
+  if (!(searchPx >= 0.5 && searchPx <= 50))
+    return "the search across a segment must be 0.5 to 50 px, got " + std::to_string(searchPx);
   if (!(minGradient > 0) || !std::isfinite(minGradient)) return "minGradient must be positive";
   if (!(cornerFraction >= 0 && cornerFraction < 0.5)) return "cornerFraction must be in [0, 0.5)";
   return "";

@@ -256,6 +256,10 @@ TEST(TraceEditor, EditsAreUndoableAndRefusalsSayWhy) {
   EXPECT_FALSE(trace.deleteVertex({3, 0}));
   EXPECT_NE(trace.setDistanceM(0, 5).why().find("no polyline 1"), std::string::npos);
   EXPECT_FALSE(trace.setNewDistanceM(-1));
+  EXPECT_EQ(trace.fitOptions().searchPx, 5.0);
+  GreatCircleFitOptions wide = trace.fitOptions();
+  wide.searchPx = 80;
+  EXPECT_NE(trace.setFitOptions(wide).why().find("0.5 to 50 px"), std::string::npos);
   EXPECT_NE(trace.save("empty").why().find("nothing to save"), std::string::npos);
   ASSERT_TRUE(trace.click(Vec2(100, 100)));
   ASSERT_TRUE(trace.click(Vec2(300, 110)));
