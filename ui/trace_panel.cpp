@@ -112,6 +112,14 @@ void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
   ImGui::InputText("model name", name_, sizeof name_);
   ImGui::SameLine();
   if (ImGui::Button("Save model [W]")) save(session);
+  ImGui::SameLine();
+  if (ImGui::Button("Load")) {
+    const Result<size_t> loaded = trace.load(name_);
+    message_ = loaded ? "loaded " + std::to_string(*loaded) + " polylines of " + name_ +
+                            ".gltf into the trace"
+                      : loaded.why();
+    savedOk_ = loaded.ok();
+  }
   if (const Result<std::string> path = trace.modelPath(name_))
     ImGui::TextDisabled("%s", terminalSafe(*path).c_str());
   if (!message_.empty()) {

@@ -378,13 +378,19 @@ Result<std::string> TraceEditor::save(const std::string& name) {
   bool known = false;
   for (const PlacedModelFile& f : files_.modelFiles()) known = known || absolute(f.path) == *path;
   std::error_code ec;
+  const bool own = std::find(ownPaths_.begin(), ownPaths_.end(), *path) != ownPaths_.end();
   if (!known && fs::exists(*path, ec))
     return Failure{*path + " exists and is not one of the spot's models: choose another name"};
+  if (known && !own)
+    return Failure{*path +
+                   " is a model of the spot that this trace did not make: Load it "
+                   "into the trace to go on with it, or choose another name"};
   try {
     saveWireframeGltf(w, *path);
   } catch (const std::exception& e) {
     return Failure{std::string("model not saved: ") + e.what()};
   }
+  if (!own) ownPaths_.push_back(*path);
   if (!known) {
     const Status added = setup_.addModel(*path);
     if (!added) return Failure{"saved " + *path + " but not added: " + added.why()};
@@ -405,6 +411,43 @@ Result<std::string> TraceEditor::save(const std::string& name) {
   }
   setup_.reloadModel(*path);
   return *path;
+}
+
+Result<size_t> TraceEditor::load(const std::string& name) {
+  const Result<std::string> path = modelPath(name);
+  if (!path) return Failure{path.why()};
+  Wireframe w;
+  try {
+    w = loadWireframe(*path);
+  } catch (const std::exception& e) {
+    return Failure{e.what()};
+  }
+  const Vec3 eye = files_.site().viewpointW;
+  TraceState next;
+  constexpr double kSameM = 1e-4;  // the file's float32 coordinates join within this
+  for (const WireframeSegment& seg : w.segments) {
+    const double da = (seg.aW - eye).norm(), db = (seg.bW - eye).norm();
+    if (!(da > kSameM) || !(db > kSameM))
+      return Failure{*path + ": a segment ends at the viewpoint, so it has no direction"};
+    TracePolyline* last = next.polylines.empty() ? nullptr : &next.polylines.back();
+    const bool joins =
+        last && (eye + last->verticesW.back() * last->distanceM - seg.aW).norm() < kSameM;
+    if (!joins) {
+      TracePolyline p;
+      p.distanceM = da;
+      p.verticesW.push_back((seg.aW - eye) / da);
+      next.polylines.push_back(p);
+      last = &next.polylines.back();
+    }
+    last->verticesW.push_back((seg.bW - eye) / db);
+  }
+  if (next.polylines.empty()) return Failure{*path + " has no segments"};
+  const size_t n = next.polylines.size();
+  apply(std::move(next), "Load " + fs::path(*path).filename().string() + " into the trace");
+  selected_.reset();
+  if (std::find(ownPaths_.begin(), ownPaths_.end(), *path) == ownPaths_.end())
+    ownPaths_.push_back(*path);
+  return n;
 }
 
 }  // namespace vantage

@@ -127,9 +127,15 @@ class TraceEditor {
   // The file save() writes for `name`: <the spot's folder>/<name>.gltf.
   Result<std::string> modelPath(const std::string& name) const;
   // Writes build(name) atomically to modelPath(name) and adds it to the spot's models
-  // (the Site panel's add, undoable), or reloads it when it is one of them already; a file
-  // of that name that is not one of the models is not overwritten. The path written.
+  // (the Site panel's add, undoable), or reloads it when it is one of them already. A file
+  // of that name is overwritten only when this trace wrote or loaded it (another model, or
+  // one traced in an earlier session, is not lost). The path written.
   Result<std::string> save(const std::string& name);
+  // Replaces the trace with the polylines of the model modelPath(name) (chains of segments
+  // joined end to start; each vertex's direction from the viewpoint, the polyline at its
+  // first vertex's distance), one undo step, so that a model traced earlier is edited and
+  // saved again. The number of polylines.
+  Result<size_t> load(const std::string& name);
 
  private:
   class Change;
@@ -153,6 +159,7 @@ class TraceEditor {
   std::map<SegmentKey, GreatCircleFit> fits_;
   uint64_t fittedSerial_ = 0, fittedRevision_ = 0;
   bool fittedOnce_ = false;
+  std::vector<std::string> ownPaths_;  // model files this trace wrote or loaded
 };
 
 }  // namespace vantage

@@ -282,5 +282,59 @@ TEST(TraceEditor, EditsAreUndoableAndRefusalsSayWhy) {
   EXPECT_NE(refusedClick.why().find("calibrate first"), std::string::npos) << refusedClick.why();
 }
 
+// A model traced in an earlier session is not written over by a new trace of the same
+// name: it is loaded into the trace (its polylines as they were saved), edited, saved again.
+TEST(TraceEditor, AModelTracedEarlierIsLoadedBeforeItIsSavedAgain) {
+  FacadeSpot spot;
+  AuthoringSession& s = spot.session;
+  s.trace().setMode(true);
+  for (int i = 0; i < 4; ++i)
+    ASSERT_TRUE(s.trace().click(spot.seen(facadeCornerW(i)) + Vec2(1, 1)));
+  ASSERT_TRUE(s.trace().endPolyline());
+  ASSERT_TRUE(s.trace().click(Vec2(100, 400)));
+  ASSERT_TRUE(s.trace().click(Vec2(300, 420)));
+  ASSERT_TRUE(s.trace().setDistanceM(1, 50.0));
+  s.trace().update();
+  const Result<std::string> saved = s.trace().save("traced");
+  ASSERT_TRUE(saved) << saved.why();
+  const Wireframe before = loadWireframe(*saved);
+  ASSERT_TRUE(s.trySave());
+
+  ASSERT_TRUE(s.open(spot.project));  // a later session: the trace is empty
+  stepOne(s);
+  s.setManualHead(true);
+  stepOne(s);
+  TraceEditor& trace = s.trace();
+  EXPECT_TRUE(trace.state().polylines.empty());
+  ASSERT_TRUE(trace.click(Vec2(200, 200)));
+  ASSERT_TRUE(trace.click(Vec2(250, 200)));
+  const Result<std::string> refused = trace.save("traced");
+  EXPECT_NE(refused.why().find("did not make: Load it"), std::string::npos) << refused.why();
+  EXPECT_EQ(loadWireframe(*saved).segments.size(), before.segments.size());
+
+  const Result<size_t> loaded = trace.load("traced");
+  ASSERT_TRUE(loaded) << loaded.why();
+  EXPECT_EQ(*loaded, 2u);
+  EXPECT_EQ(s.files().document().undoDescription(), "Load traced.gltf into the trace");
+  ASSERT_EQ(trace.state().polylines.size(), 2u);
+  EXPECT_EQ(trace.state().polylines[0].verticesW.size(), 4u);
+  EXPECT_EQ(trace.state().polylines[1].verticesW.size(), 2u);
+  EXPECT_NEAR(trace.state().polylines[0].distanceM, 100.0, 1e-4);
+  EXPECT_NEAR(trace.state().polylines[1].distanceM, 50.0, 1e-4);
+  const Vec3 eye = s.site().viewpointW;
+  EXPECT_LT(angleDeg(trace.state().polylines[0].verticesW[1], before.segments[0].bW - eye), 1e-4);
+  // Saved again unedited, with the trace's fits of this frame: the same model.
+  trace.setMode(true);
+  trace.update();
+  ASSERT_TRUE(trace.save("traced"));
+  const Wireframe again = loadWireframe(*saved);
+  ASSERT_EQ(again.segments.size(), before.segments.size());
+  for (size_t i = 0; i < again.segments.size(); ++i)
+    EXPECT_LT((again.segments[i].aW - before.segments[i].aW).norm(), 0.01) << i;
+  s.undo();  // the load, and what was there before it
+  EXPECT_EQ(trace.state().polylines.size(), 1u);
+  EXPECT_NE(trace.load("missing").why().find("missing.gltf"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace vantage
