@@ -11,6 +11,8 @@
 
 #include "core/authoring/authoring_session.h"
 #include "core/sensor/panorama.h"
+#include "core/site/site_file.h"
+#include "core/util/sha256.h"
 #include "core/vision/wireframe.h"
 #include "tests/core/demo_project_fixture.h"
 
@@ -334,6 +336,45 @@ TEST(TraceEditor, AModelTracedEarlierIsLoadedBeforeItIsSavedAgain) {
   s.undo();  // the load, and what was there before it
   EXPECT_EQ(trace.state().polylines.size(), 1u);
   EXPECT_NE(trace.load("missing").why().find("missing.gltf"), std::string::npos);
+}
+
+// A bare site (no project) keeps the traced model in its site file, with the file's hash,
+// which a second save brings up to date.
+TEST(TraceEditor, ABareSiteKeepsTheTracedModelInItsSiteFile) {
+  TempDir dir;
+  test::useStateDir(dir);
+  const std::string pano = writeFacadePanorama(dir / "facade.png");
+  const std::string sitePath = (dir / "bare.site.json").string();
+  saveSite(Site{}, sitePath);
+  AuthoringSession s(pausedOptions());
+  ASSERT_TRUE(s.open(sitePath));
+  ASSERT_TRUE(s.files().bare());
+  ASSERT_TRUE(s.setup().chooseSource(AuthoredWith::Kind::kPanorama, pano));
+  stepOne(s);
+  s.setManualHead(true);
+  s.source().turnHead(kFacadeAzimuthDeg - toEuler(*s.source().frameTruthR_VW()).azimuthDeg, 0);
+  stepOne(s);
+  stepOne(s);
+  const Mat3 R = *s.source().frameTruthR_VW();
+  const PinholeCamera camera(s.site().camera);
+  TraceEditor& trace = s.trace();
+  trace.setMode(true);
+  for (int i : {0, 1, 2})
+    ASSERT_TRUE(trace.click(camera.project(R * facadeCornerW(i)).pixel + Vec2(0, 1)));
+  trace.update();
+  EXPECT_EQ(trace.fittedCount(), 2u);
+  const Result<std::string> saved = trace.save("facade");
+  ASSERT_TRUE(saved) << saved.why();
+  ASSERT_EQ(s.site().models.size(), 1u);
+  EXPECT_EQ(s.site().models[0].path, "facade.gltf");
+  EXPECT_EQ(s.site().models[0].sha256, *sha256FileHex(*saved));
+  ASSERT_TRUE(trace.click(camera.project(R * facadeCornerW(3)).pixel + Vec2(0, -20)));
+  ASSERT_TRUE(trace.save("facade"));
+  EXPECT_EQ(loadWireframe(*saved).segments.size(), 3u);
+  EXPECT_EQ(s.site().models[0].sha256, *sha256FileHex(*saved));
+  EXPECT_EQ(s.wireframes().fileModel(0)->segments.size(), 3u);
+  ASSERT_TRUE(s.trySave());
+  EXPECT_TRUE(validateSite(sitePath).empty());
 }
 
 }  // namespace
