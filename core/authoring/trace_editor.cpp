@@ -98,7 +98,7 @@ GreatCircleFitOptions TraceEditor::defaultFitOptions() {
 Status TraceEditor::setFitOptions(const GreatCircleFitOptions& options) {
   if (std::string why = options.check(); !why.empty()) return Failure{"snap: " + why};
   fitOptions_ = options;
-  fittedOnce_ = false;  // refit with them
+  for (auto& entry : fits_) entry.second.frameSerial = 0;  // refit with them
   return Done{};
 }
 
@@ -254,32 +254,41 @@ TraceEditor::SegmentKey TraceEditor::keyOf(const Vec3& a, const Vec3& b) {
 }
 
 void TraceEditor::update() {
-  const uint64_t revision = files_.document().revision();
-  if (!mode_ || !feed_.hasFrame() || feed_.frameImage().empty() || segmentCount() == 0) return;
-  if (fittedOnce_ && fittedSerial_ == feed_.frameSerial() && fittedRevision_ == revision) return;
+  if (!mode_ || !feed_.hasFrame() || feed_.frameImage().empty()) return;
+  const uint64_t serial = feed_.frameSerial();
+  // The segments now, those without a fit first, then the oldest fits.
+  std::vector<std::pair<uint64_t, std::pair<Vec3, Vec3>>> stale;
+  std::map<SegmentKey, SegmentFit> kept;
+  for (const TracePolyline& p : state_.polylines) {
+    for (size_t i = 0; i + 1 < p.verticesW.size(); ++i) {
+      const SegmentKey key = keyOf(p.verticesW[i], p.verticesW[i + 1]);
+      const auto it = fits_.find(key);
+      if (it != fits_.end()) kept[key] = it->second;  // segments edited away drop theirs
+      const uint64_t fittedOn = it == fits_.end() ? 0 : it->second.frameSerial;
+      if (fittedOn != serial) stale.push_back({fittedOn, {p.verticesW[i], p.verticesW[i + 1]}});
+    }
+  }
+  fits_ = std::move(kept);
+  if (stale.empty()) return;
   const Result<Mat3> R = viewR_VW();
   if (!R) return;
   const cv::Mat& frame = feed_.frameImage();
   if (frame.type() != CV_8UC1 || frame.cols != files_.site().camera.width ||
       frame.rows != files_.site().camera.height)
     return;
-  fittedOnce_ = true;
-  fittedSerial_ = feed_.frameSerial();
-  fittedRevision_ = revision;
+  std::stable_sort(stale.begin(), stale.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
   const CameraFrameSampler sampler(frame, files_.site().camera, *R);
-  std::map<SegmentKey, GreatCircleFit> fits;
-  for (const TracePolyline& p : state_.polylines) {
-    for (size_t i = 0; i + 1 < p.verticesW.size(); ++i) {
-      const SegmentKey key = keyOf(p.verticesW[i], p.verticesW[i + 1]);
-      GreatCircleFit fit =
-          fitGreatCircleEdge(sampler, p.verticesW[i], p.verticesW[i + 1], fitOptions_);
-      // Not seen in this frame: the fit from where it was seen stands.
-      if (fit.tried == 0)
-        if (const auto it = fits_.find(key); it != fits_.end()) fit = it->second;
-      fits[key] = fit;
-    }
+  for (size_t k = 0; k < std::min(stale.size(), kFitsPerUpdate); ++k) {
+    const auto& [a, b] = stale[k].second;
+    const SegmentKey key = keyOf(a, b);
+    const bool fittedBefore = fits_.count(key) > 0;
+    SegmentFit& entry = fits_[key];
+    const GreatCircleFit fit = fitGreatCircleEdge(sampler, a, b, fitOptions_);
+    // Not seen in this frame: the fit from where it was seen stands.
+    if (fit.tried > 0 || !fittedBefore) entry.fit = fit;
+    entry.frameSerial = serial;
   }
-  fits_ = std::move(fits);  // segments edited away drop their fits
 }
 
 GreatCircleFit TraceEditor::fitOf(int polyline, int segment) const {
@@ -289,7 +298,7 @@ GreatCircleFit TraceEditor::fitOf(int polyline, int segment) const {
   const auto& d = state_.polylines[static_cast<size_t>(polyline)].verticesW;
   const auto it =
       fits_.find(keyOf(d[static_cast<size_t>(segment)], d[static_cast<size_t>(segment) + 1]));
-  return it == fits_.end() ? none : it->second;
+  return it == fits_.end() ? none : it->second.fit;
 }
 
 std::vector<Vec3> TraceEditor::snapped(int polyline) const {

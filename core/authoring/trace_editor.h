@@ -105,9 +105,12 @@ class TraceEditor {
   void select(std::optional<TraceVertex> v) { selected_ = v; }
 
   // --- the snap
-  // In Trace mode: refits the segments seen in the shown frame when the frame, the trace or
-  // the settings changed (a segment not in view keeps its last fit). The session calls it
-  // after every frame.
+  // In Trace mode: refits segments on the shown frame, those without a fit (new, edited)
+  // first, then those fitted on older frames, at most kFitsPerUpdate at a time so that the
+  // frame loop stays quick with many segments (a fit of a 400 px segment takes about 0.4 ms
+  // on a 2-core VM); a segment not in view keeps its last fit. The session calls it after
+  // every frame.
+  static constexpr size_t kFitsPerUpdate = 12;
   void update();
   // The last fit of segment s of polyline p (from vertex s to s + 1).
   GreatCircleFit fitOf(int polyline, int segment) const;
@@ -154,11 +157,13 @@ class TraceEditor {
   GreatCircleFitOptions fitOptions_ = defaultFitOptions();
   static GreatCircleFitOptions defaultFitOptions();
   std::optional<TraceVertex> selected_;
-  // The fits by their segment's ends (a segment keeps its fit while unchanged), and what
-  // they were fitted to.
-  std::map<SegmentKey, GreatCircleFit> fits_;
-  uint64_t fittedSerial_ = 0, fittedRevision_ = 0;
-  bool fittedOnce_ = false;
+  // The fits by their segment's ends (a segment keeps its fit while unchanged), with the
+  // serial of the frame each was fitted on (0: to be fitted again, e.g. new settings).
+  struct SegmentFit {
+    GreatCircleFit fit;
+    uint64_t frameSerial = 0;
+  };
+  std::map<SegmentKey, SegmentFit> fits_;
   std::vector<std::string> ownPaths_;  // model files this trace wrote or loaded
 };
 

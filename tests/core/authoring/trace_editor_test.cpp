@@ -277,6 +277,22 @@ TEST(TraceEditor, EditsAreUndoableAndRefusalsSayWhy) {
   in >> kept;
   EXPECT_EQ(kept, "mine");
 
+  // Many segments are fitted a few at a time, new ones first: the frame loop stays quick.
+  ASSERT_TRUE(trace.clear());
+  for (int i = 0; i <= 15; ++i) ASSERT_TRUE(trace.click(Vec2(40 + 35 * i, 200 + 40 * (i % 2))));
+  ASSERT_EQ(trace.segmentCount(), 15u);
+  auto looked = [&] {
+    size_t n = 0;
+    for (int i = 0; i < 15; ++i) n += trace.fitOf(0, i).why != "not fitted yet";
+    return n;
+  };
+  EXPECT_EQ(looked(), 0u);
+  trace.setMode(true);
+  trace.update();
+  EXPECT_EQ(looked(), TraceEditor::kFitsPerUpdate);
+  trace.update();
+  EXPECT_EQ(looked(), 15u);
+
   // Without an orientation (scripted head, not calibrated), clicks are refused with what to do.
   s.setManualHead(false);
   stepOne(s);
