@@ -68,7 +68,7 @@ void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
   const TraceState& state = trace.state();
   ImGui::Text("%zu polylines, %zu segments, %zu snapped", state.polylines.size(),
               trace.segmentCount(), trace.fittedCount());
-  ImGui::BeginChild("trace-list", ImVec2(0, -ImGui::GetFrameHeightWithSpacing() * 4.5f), false);
+  ImGui::BeginChild("trace-list", ImVec2(0, -ImGui::GetFrameHeightWithSpacing() * 6.0f), false);
   std::optional<int> remove;
   for (size_t p = 0; p < state.polylines.size(); ++p) {
     const TracePolyline& line = state.polylines[p];
@@ -88,8 +88,11 @@ void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
       if (fit.ok)
         ImGui::TextColored(kGood, "   segment %zu: snapped, %d/%d edge points, rms %.2f px", i + 1,
                            fit.inliers, fit.tried, fit.rmsPx);
-      else
-        ImGui::TextColored(kWarn, "   segment %zu: not snapped: %s", i + 1, fit.why.c_str());
+      else {
+        ImGui::PushStyleColor(ImGuiCol_Text, kWarn);
+        ImGui::TextWrapped("   segment %zu: not snapped: %s", i + 1, fit.why.c_str());
+        ImGui::PopStyleColor();
+      }
     }
     ImGui::PopID();
   }
@@ -108,8 +111,8 @@ void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
   ImGui::SameLine();
   if (ImGui::Button("Clear")) session.messages().check(trace.clear(), "clear");
 
-  ImGui::SetNextItemWidth(180);
-  ImGui::InputText("model name", name_, sizeof name_);
+  ImGui::SetNextItemWidth(150);
+  ImGui::InputText("name", name_, sizeof name_);
   ImGui::SameLine();
   if (ImGui::Button("Save model [W]")) save(session);
   ImGui::SameLine();

@@ -2,7 +2,8 @@
 # Drives Trace mode of `vantage` in a window (run under xvfb-run by ctest): on a copy of the
 # demo with a 90 deg camera (the hold's view holds a whole gable of the demo's buildings),
 # take the head by hand (H), enter Trace mode (T), click a polyline of 4 vertices 1.5 px off
-# a chain of the demo model's edges, end it (Enter), screenshot (F12), save the model (W),
+# a chain of the demo model's edges, end it (Enter), a second one of 2 vertices on the sky
+# (not snapped), screenshot (F12), save the model (W),
 # save the project (Ctrl+S), quit. Then the project must list the traced model, and its
 # vertices, snapped to the frame's edges, must lie on the demo model's.
 #   vantage_trace_test.sh VANTAGE_EXE CHECK_EXE
@@ -44,6 +45,19 @@ while read -r px py; do
   actions=$((actions + 1))
 done <"$work/chain.txt"
 tap Return  # the polyline is done
+# A second polyline across the sky: nothing to snap to, drawn red with the reason, saved as
+# clicked.
+for p in "380 60" "440 70"; do
+  set -- $p
+  sx=$(awk -v x="$image_x" -v p="$1" -v s="$scale" 'BEGIN { printf "%d", x + (p + 0.5) * s }')
+  sy=$(awk -v y="$image_y" -v p="$2" -v s="$scale" 'BEGIN { printf "%d", y + (p + 0.5) * s }')
+  xdotool mousemove --window "$win" "$sx" "$sy"
+  sleep 0.3
+  xdotool click 1
+  sleep 0.5
+  actions=$((actions + 1))
+done
+tap Return
 xdotool mousemove --window "$win" 1100 790  # the loupe off the image for the screenshot
 sleep 1.0   # the snap runs on the shown frame
 xdotool key F12

@@ -30,8 +30,8 @@
 //   tracechain DIR N       a chain of N connected segments of DIR's models, long and turning
 //                          at each vertex, as seen in the hold's first frame: its N + 1
 //                          vertices ("x y" per line, 1.5 px off: where an operator clicks)
-//   traced DIR NAME N      what Trace mode saved: DIR/project.json lists NAME.gltf, which
-//                          holds N segments along that chain at 100 m, each corner within
+//   traced DIR NAME N      what Trace mode saved: DIR/project.json lists NAME.gltf, whose
+//                          first N segments run along that chain at 100 m, each corner within
 //                          0.1 deg of the model's, each end within 0.1 deg of its edge
 #include <algorithm>
 #include <cmath>
@@ -290,8 +290,8 @@ int traced(const std::string& dir, const std::string& name, int count) {
   if (chain.empty()) return fail("no chain to compare with");
   const Wireframe w = loadWireframe(model);
   std::printf("%s: %zu segments\n", model.c_str(), w.segments.size());
-  if (static_cast<int>(w.segments.size()) != count)
-    return fail("expected " + std::to_string(count) + " segments");
+  if (static_cast<int>(w.segments.size()) < count)
+    return fail("expected " + std::to_string(count) + " segments or more");
   const double pxPerDeg = site.camera.fx * kPi / 180;
   auto deg = [](double c) { return std::acos(std::clamp(c, -1.0, 1.0)) * 180 / kPi; };
   double worst = 0;
