@@ -194,6 +194,11 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     ImGui::TextUnformatted(guard.question() == GuardedAction::kQuit
                                ? "Save them before quitting?"
                                : "Save them before opening another file?");
+    if (session.isOpen() && session.trace().unsaved())
+      ImGui::TextUnformatted(session.trace().savedName().empty()
+                                 ? "The traced polylines are not saved as a model: Cancel, "
+                                   "then Save model (W) in Trace mode."
+                                 : "Save writes the traced polylines to their model too.");
     if (ImGui::Button("Save")) guard.answer(UnsavedAnswer::kSave);
     ImGui::SameLine();
     if (ImGui::Button("Discard")) guard.answer(UnsavedAnswer::kDiscard);

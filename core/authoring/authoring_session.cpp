@@ -46,12 +46,21 @@ AuthoringSession::AuthoringSession(const AuthoringSessionOptions& options)
     : options_(options),
       recent_(options.recentFilesPath),
       folders_(options.rememberedFoldersPath),
-      guard_(UnsavedWorkGuard::Hooks{[this] { return isOpen() && files().dirty(); },
-                                     [this] { return trySave(); },
-                                     [this] {
-                                       if (isOpen()) files().discardUnsavedWork();
-                                     },
-                                     [this](const std::string& path) { openReporting(path); }}),
+      guard_(UnsavedWorkGuard::Hooks{
+          [this] { return isOpen() && (files().dirty() || trace().unsaved()); },
+          [this] {
+            if (!trySave()) return false;
+            // A trace never saved as a model is not lost unasked.
+            if (!trace().unsaved()) return true;
+            messages_.report(
+                "the traced polylines are not saved as a model "
+                "yet: Save model (W) in Trace mode, or Discard");
+            return false;
+          },
+          [this] {
+            if (isOpen()) files().discardUnsavedWork();
+          },
+          [this](const std::string& path) { openReporting(path); }}),
       panoramas_(makePanoramaCache()) {}
 
 AuthoringSession::~AuthoringSession() = default;
@@ -116,7 +125,11 @@ bool AuthoringSession::waitForFrame(double nowSec) {
 }
 
 bool AuthoringSession::trySave() {
-  return isOpen() && messages_.check(files().save(), "not saved");
+  if (!isOpen()) return false;
+  // The trace goes to the model it was saved as, before the project that lists it.
+  if (trace().unsaved() && !trace().savedName().empty())
+    messages_.check(trace().save(trace().savedName()), "traced model not saved");
+  return messages_.check(files().save(), "not saved");
 }
 
 void AuthoringSession::undo() {

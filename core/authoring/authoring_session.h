@@ -88,7 +88,8 @@ class AuthoringSession {
   bool waitForFrame(double nowSec);
 
   // --- actions over several parts (menu, keys and buttons call these)
-  // Saves; a failure becomes a message for the operator. True when saved.
+  // Saves (a trace saved as a model before goes to that model too); a failure becomes a
+  // message for the operator. True when saved.
   bool trySave();
   void undo();
   void redo();

@@ -400,6 +400,8 @@ Result<std::string> TraceEditor::save(const std::string& name) {
     return Failure{std::string("model not saved: ") + e.what()};
   }
   if (!own) ownPaths_.push_back(*path);
+  savedState_ = state_;
+  savedName_ = name;
   if (!known) {
     const Status added = setup_.addModel(*path);
     if (!added) return Failure{"saved " + *path + " but not added: " + added.why()};
@@ -420,6 +422,11 @@ Result<std::string> TraceEditor::save(const std::string& name) {
   }
   setup_.reloadModel(*path);
   return *path;
+}
+
+bool TraceEditor::unsaved() const {
+  // An empty trace loses nothing: a model saved before stays as it was saved.
+  return !state_.polylines.empty() && state_.polylines != savedState_.polylines;
 }
 
 Result<size_t> TraceEditor::load(const std::string& name) {
@@ -456,6 +463,8 @@ Result<size_t> TraceEditor::load(const std::string& name) {
   selected_.reset();
   if (std::find(ownPaths_.begin(), ownPaths_.end(), *path) == ownPaths_.end())
     ownPaths_.push_back(*path);
+  savedState_ = state_;
+  savedName_ = name;
   return n;
 }
 

@@ -139,6 +139,11 @@ class TraceEditor {
   // first vertex's distance), one undo step, so that a model traced earlier is edited and
   // saved again. The number of polylines.
   Result<size_t> load(const std::string& name);
+  // The trace has polylines that differ from what was last saved or loaded (an empty one
+  // has nothing to lose).
+  bool unsaved() const;
+  // The name last saved or loaded ("" before): Save (Ctrl+S) saves the model under it too.
+  const std::string& savedName() const { return savedName_; }
 
  private:
   class Change;
@@ -165,6 +170,8 @@ class TraceEditor {
   };
   std::map<SegmentKey, SegmentFit> fits_;
   std::vector<std::string> ownPaths_;  // model files this trace wrote or loaded
+  TraceState savedState_;              // as last saved or loaded
+  std::string savedName_;
 };
 
 }  // namespace vantage

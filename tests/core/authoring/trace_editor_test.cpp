@@ -318,6 +318,20 @@ TEST(TraceEditor, AModelTracedEarlierIsLoadedBeforeItIsSavedAgain) {
   const Wireframe before = loadWireframe(*saved);
   ASSERT_TRUE(s.trySave());
 
+  // Save (Ctrl+S) takes the trace to its model too.
+  EXPECT_FALSE(s.trace().unsaved());
+  ASSERT_TRUE(s.trace().click(Vec2(400, 300)));
+  ASSERT_TRUE(s.trace().click(Vec2(450, 300)));
+  EXPECT_TRUE(s.trace().unsaved());
+  ASSERT_TRUE(s.trySave());
+  EXPECT_FALSE(s.trace().unsaved());
+  EXPECT_EQ(loadWireframe(*saved).segments.size(),
+            before.segments.size() + 2);  // polyline 2 goes on
+  s.undo();                               // back to the model as first saved
+  s.undo();
+  ASSERT_TRUE(s.trySave());
+  EXPECT_EQ(loadWireframe(*saved).segments.size(), before.segments.size());
+
   ASSERT_TRUE(s.open(spot.project));  // a later session: the trace is empty
   stepOne(s);
   s.setManualHead(true);
@@ -326,6 +340,15 @@ TEST(TraceEditor, AModelTracedEarlierIsLoadedBeforeItIsSavedAgain) {
   EXPECT_TRUE(trace.state().polylines.empty());
   ASSERT_TRUE(trace.click(Vec2(200, 200)));
   ASSERT_TRUE(trace.click(Vec2(250, 200)));
+  // A trace never saved as a model is not lost unasked: Save in the question keeps it.
+  EXPECT_TRUE(trace.unsaved());
+  s.unsavedWork().requestQuit();
+  ASSERT_EQ(s.unsavedWork().question(), GuardedAction::kQuit);
+  s.unsavedWork().answer(UnsavedAnswer::kSave);
+  EXPECT_FALSE(s.unsavedWork().quitApproved());
+  std::string said;
+  for (const std::string& m : s.messages().take()) said += m;
+  EXPECT_NE(said.find("not saved as a model yet"), std::string::npos) << said;
   const Result<std::string> refused = trace.save("traced");
   EXPECT_NE(refused.why().find("did not make: Load it"), std::string::npos) << refused.why();
   EXPECT_EQ(loadWireframe(*saved).segments.size(), before.segments.size());
