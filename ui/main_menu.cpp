@@ -64,7 +64,9 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
     ImGui::MenuItem("Loupe", "M", &view.loupe);
     const bool open = session.isOpen();
     if (ImGui::MenuItem("Landmarks mode", "A", open && session.landmarks().mode(), open))
-      session.landmarks().toggleMode();
+      toggleLandmarksMode(session);
+    if (ImGui::MenuItem("Trace mode", "T", open && session.trace().mode(), open))
+      toggleTraceMode(session);
     if (ImGui::MenuItem("Verification", "V", view.showVerification, open))
       toggleVerification(session, view);
     if (ImGui::MenuItem("Site panel", "S", view.showSite, open)) toggleSitePanel(view);
@@ -192,6 +194,11 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
     ImGui::TextUnformatted(guard.question() == GuardedAction::kQuit
                                ? "Save them before quitting?"
                                : "Save them before opening another file?");
+    if (session.isOpen() && session.trace().unsaved())
+      ImGui::TextUnformatted(session.trace().savedName().empty()
+                                 ? "The traced polylines are not saved as a model: Cancel, "
+                                   "then Save model (W) in Trace mode."
+                                 : "Save writes the traced polylines to their model too.");
     if (ImGui::Button("Save")) guard.answer(UnsavedAnswer::kSave);
     ImGui::SameLine();
     if (ImGui::Button("Discard")) guard.answer(UnsavedAnswer::kDiscard);

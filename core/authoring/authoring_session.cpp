@@ -39,18 +39,28 @@ AuthoringSession::Parts::Parts(OpenedFiles opened, RecentFiles& recent, Operator
       autoRefine(files.document(), wireframes, alignment),
       landmarks(files.document(), source, calibration),
       verification(files.document(), source),
-      setup(files, source, wireframes, calibration, landmarks, assistant, verification, messages) {}
+      setup(files, source, wireframes, calibration, landmarks, assistant, verification, messages),
+      trace(files, source, calibration, setup) {}
 
 AuthoringSession::AuthoringSession(const AuthoringSessionOptions& options)
     : options_(options),
       recent_(options.recentFilesPath),
       folders_(options.rememberedFoldersPath),
-      guard_(UnsavedWorkGuard::Hooks{[this] { return isOpen() && files().dirty(); },
-                                     [this] { return trySave(); },
-                                     [this] {
-                                       if (isOpen()) files().discardUnsavedWork();
-                                     },
-                                     [this](const std::string& path) { openReporting(path); }}),
+      guard_(UnsavedWorkGuard::Hooks{
+          [this] { return isOpen() && (files().dirty() || trace().unsaved()); },
+          [this] {
+            if (!trySave()) return false;
+            // A trace never saved as a model is not lost unasked.
+            if (!trace().unsaved()) return true;
+            messages_.report(
+                "the traced polylines are not saved as a model "
+                "yet: Save model (W) in Trace mode, or Discard");
+            return false;
+          },
+          [this] {
+            if (isOpen()) files().discardUnsavedWork();
+          },
+          [this](const std::string& path) { openReporting(path); }}),
       panoramas_(makePanoramaCache()) {}
 
 AuthoringSession::~AuthoringSession() = default;
@@ -91,6 +101,7 @@ void AuthoringSession::update(double nowSec) {
     alignment().onFrame(*step);
   }
   setup().sync();
+  trace().update();
   for (const std::string& w : source().takeWarnings()) messages_.report("warning: " + w);
   verification().poll();
   alignment().poll();
@@ -105,6 +116,7 @@ bool AuthoringSession::waitForFrame(double nowSec) {
   verification().onFrame(*step);
   alignment().onFrame(*step);
   setup().sync();
+  trace().update();
   verification().poll();
   alignment().poll();
   autoRefine().poll();
@@ -113,7 +125,11 @@ bool AuthoringSession::waitForFrame(double nowSec) {
 }
 
 bool AuthoringSession::trySave() {
-  return isOpen() && messages_.check(files().save(), "not saved");
+  if (!isOpen()) return false;
+  // The trace goes to the model it was saved as, before the project that lists it.
+  if (trace().unsaved() && !trace().savedName().empty())
+    messages_.check(trace().save(trace().savedName()), "traced model not saved");
+  return messages_.check(files().save(), "not saved");
 }
 
 void AuthoringSession::undo() {
