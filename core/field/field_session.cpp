@@ -1,9 +1,9 @@
 #include "core/field/field_session.h"
 
-#include <nlohmann/json.hpp>
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "core/field/pose_line.h"
