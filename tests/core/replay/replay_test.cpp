@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "core/sim/simulator.h"
 #include "tests/core/replay/simulated_site_fixture.h"
 
