@@ -36,6 +36,7 @@ add_library(vantage_fuzz_core STATIC
   ${core}/io/sensor_line.cpp
   ${core}/io/stream_clock.cpp
   ${core}/io/udp_sensor_receiver.cpp
+  ${core}/io/png_frame_writer.cpp
   ${core}/io/recording.cpp
   ${core}/sim/sensor_model.cpp
   ${core}/site/site_file.cpp

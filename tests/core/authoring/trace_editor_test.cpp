@@ -391,9 +391,17 @@ TEST(TraceEditor, ABareSiteKeepsTheTracedModelInItsSiteFile) {
   ASSERT_TRUE(s.setup().chooseSource(AuthoredWith::Kind::kPanorama, pano));
   stepOne(s);
   s.setManualHead(true);
+  // The switch restarts the source: two frames first, so that the frame shown is the manual
+  // head's (in the sanitizer build the next one still came from the scripted head, and the
+  // turn below was taken from it).
+  stepOne(s);
+  stepOne(s);
   s.source().turnHead(kFacadeAzimuthDeg - toEuler(*s.source().frameTruthR_VW()).azimuthDeg, 0);
-  stepOne(s);
-  stepOne(s);
+  for (int i = 0; i < 30 && std::abs(toEuler(*s.source().frameTruthR_VW()).azimuthDeg -
+                                     kFacadeAzimuthDeg) > 0.01;
+       ++i)
+    stepOne(s);
+  ASSERT_NEAR(toEuler(*s.source().frameTruthR_VW()).azimuthDeg, kFacadeAzimuthDeg, 0.01);
   const Mat3 R = *s.source().frameTruthR_VW();
   const PinholeCamera camera(s.site().camera);
   TraceEditor& trace = s.trace();
