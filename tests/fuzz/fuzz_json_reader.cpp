@@ -3,6 +3,7 @@
 // document that parses reads back equal from its own dump.
 #include <cstddef>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string_view>
 
 #include "core/util/bounded_json.h"
