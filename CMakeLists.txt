@@ -30,8 +30,8 @@ if(NOT VANTAGE_FULL_DEBUG_INFO)
   target_compile_options(vantage_warnings INTERFACE $<$<CONFIG:Debug,RelWithDebInfo>:-g1>)
 endif()
 if(VANTAGE_SANITIZE)
-  # -O1 keeps the image-heavy tests fast enough under the sanitizers.
-  target_compile_options(vantage_warnings INTERFACE -O1 -fsanitize=address,undefined
+  # A Debug build: tests and tools compile at -O0, the libraries at -O1 (core/CMakeLists.txt).
+  target_compile_options(vantage_warnings INTERFACE -fsanitize=address,undefined
                          -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(vantage_warnings INTERFACE -fsanitize=address,undefined)
 endif()

@@ -156,8 +156,14 @@ if(NOT VANTAGE_SANITIZE)
   target_link_options(vantage_runtime PRIVATE -Wl,--no-undefined)
 endif()
 
-# vantage_core: the library every executable of this project shares.
-add_library(vantage_core STATIC
+# vantage_core: the library every executable of this project shares (shared in the
+# sanitizer build: see the end of this file).
+if(VANTAGE_SANITIZE)
+  set(VANTAGE_CORE_TYPE SHARED)
+else()
+  set(VANTAGE_CORE_TYPE STATIC)
+endif()
+add_library(vantage_core ${VANTAGE_CORE_TYPE}
   sim/head_motion.cpp
   sim/head_motion.h
   sim/head_pose_provider.cpp
@@ -240,3 +246,17 @@ set_property(SOURCE authoring/project_file.cpp APPEND PROPERTY COMPILE_DEFINITIO
 target_link_libraries(vantage_core
   PUBLIC vantage_runtime opencv_imgproc opencv_imgcodecs opencv_videoio
   PRIVATE vantage_warnings opencv_calib3d)
+
+# Under the sanitizers (a Debug build, -O0) the libraries compile at -O1, or the image-heavy
+# tests run several times slower; tests and tools stay at -O0, which compiles their
+# nlohmann-json, CLI11 and GoogleTest code instrumented in half the time (site_file_test.cpp
+# 17 s against 35 s). An -O0 file's copies of inline functions (Eigen's, std::clamp) must not
+# stand in for the library's: a test executable linking a static vantage_core kept its own
+# slow copies for the library's calls too (auto_refine 2.7x slower), so here vantage_core is
+# shared and both libraries bind their calls to their own copies (-Bsymbolic-functions).
+if(VANTAGE_SANITIZE)
+  foreach(library vantage_runtime vantage_core)
+    target_compile_options(${library} PRIVATE -O1)
+    target_link_options(${library} PRIVATE -Wl,-Bsymbolic-functions)
+  endforeach()
+endif()

@@ -11,7 +11,7 @@ function(vantage_add_test layer name)
     VANTAGE_DATA_DIR="${VANTAGE_DATA_DIR}"
     VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Test code itself does little work (the library does, optimised); -Og compiles it in
-  # about 2/3 of the time of -O2. The sanitizer build keeps its -O1 (vantage_warnings).
+  # about 2/3 of the time of -O2. The sanitizer build compiles it at -O0 (core/CMakeLists.txt).
   if(NOT VANTAGE_SANITIZE)
     target_compile_options(${target} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-Og>)
   endif()

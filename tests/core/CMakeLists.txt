@@ -30,6 +30,8 @@ vantage_add_test(core/math timed_interpolation math/timed_interpolation_test.cpp
 
 # sensor/
 vantage_add_test(core/sensor camera sensor/camera_test.cpp)
+# It checks the camera model against cv::projectPoints.
+target_link_libraries(test_core_sensor_camera PRIVATE opencv_calib3d)
 vantage_add_test(core/sensor panorama sensor/panorama_test.cpp)
 vantage_add_test(core/sensor sensor_calibration sensor/sensor_calibration_test.cpp)
 vantage_add_test(core/sensor sensor_extrapolation sensor/sensor_extrapolation_test.cpp)
