@@ -188,6 +188,7 @@ int main(int argc, char** argv) {
   vantage::ui::FrameTexture texture;
   vantage::ui::LandmarkThumbnails thumbnails;
   uint64_t uploaded = 0;
+  bool uploadedColour = true;  // whether the upload was the colour frame (View > Colour image)
   std::string title;
   int framesShown = 0;                // since the first source frame
   std::vector<double> frameMs, uiMs;  // whole frame; session, frame upload, panels
@@ -204,9 +205,11 @@ int main(int argc, char** argv) {
     const auto uiStart = std::chrono::steady_clock::now();
     session.update(nowSec());
     const bool hasFrame = session.isOpen() && session.source().hasFrame();
-    if (hasFrame && session.source().frameSerial() != uploaded) {
-      texture.upload(session.source().frameImage());
+    const bool colour = ui.view().colourImage;
+    if (hasFrame && (session.source().frameSerial() != uploaded || colour != uploadedColour)) {
+      texture.upload(session.source().frameForView(colour));
       uploaded = session.source().frameSerial();
+      uploadedColour = colour;
     }
     if (session.title() != title) {
       title = session.title();

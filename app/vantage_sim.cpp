@@ -40,7 +40,7 @@ int run(int argc, char** argv) {
       "truth."};
   std::string panoramaPath, outDir, frames = "png";
   cli::SimulatorFlags sim;
-  bool bench = false, quiet = false;
+  bool bench = false, quiet = false, colour = false;
 
   app.add_option("--panorama", panoramaPath, "Equirectangular 2:1 panorama (JPEG, PNG, EXR)")
       ->required();
@@ -54,6 +54,9 @@ int run(int argc, char** argv) {
                  "Threads encoding PNG frames (0: in the simulator's thread)")
       ->check(CLI::Range(0, 64))
       ->capture_default_str();
+  app.add_flag("--colour", colour,
+               "Colour frames (8-bit BGR PNG or MJPG) when the panorama has colour; the grey "
+               "frames the reader gives are the same");
   app.add_flag("--bench", bench,
                "Print the speed achieved; writes only when --out is given as well");
   app.add_flag("--quiet", quiet, "No progress on stderr");
@@ -67,7 +70,8 @@ int run(int argc, char** argv) {
   }
   if (outDir.empty() && !bench) throw UsageError("--out is required (unless --bench)");
 
-  const SimulatorOptions o = sim.options(panoramaPath);
+  SimulatorOptions o = sim.options(panoramaPath);
+  o.renderColour = colour;
   if (const std::string err = o.check(); !err.empty()) throw UsageError("invalid options: " + err);
 
   const bool write = !outDir.empty();

@@ -1,6 +1,7 @@
 # Google Benchmark timings of the per-frame matching step against an OpenCV baseline, and of
 # writing a recording against the single-threaded PNG writer.
 find_package(benchmark REQUIRED)
-add_executable(vantage_bench bench_correction.cpp bench_matching.cpp bench_recording.cpp)
+add_executable(vantage_bench bench_correction.cpp bench_matching.cpp bench_recording.cpp
+                             bench_simulator.cpp)
 target_link_libraries(vantage_bench PRIVATE benchmark::benchmark vantage_core vantage_warnings)
 target_compile_definitions(vantage_bench PRIVATE VANTAGE_DATA_DIR="${VANTAGE_DATA_DIR}")

@@ -62,6 +62,7 @@ void MainMenu::draw(AuthoringSession& session, ViewState& view) {
   if (ImGui::BeginMenu("View")) {
     ImGui::MenuItem("Overlay", nullptr, &view.overlay.visible);
     ImGui::MenuItem("Loupe", "M", &view.loupe);
+    ImGui::MenuItem("Colour image", "C", &view.colourImage);
     const bool open = session.isOpen();
     if (ImGui::MenuItem("Landmarks mode", "A", open && session.landmarks().mode(), open))
       toggleLandmarksMode(session);

@@ -45,6 +45,7 @@ inline constexpr Shortcut kShortcuts[] = {
     {"Middle drag, Alt+drag", "pan"},
     {"0", "fit the image"},
     {"M", "loupe on / off"},
+    {"C", "colour image on / off (off: the grey image the matcher sees)"},
     {"Ctrl+Z / Ctrl+Shift+Z", "undo / redo (Ctrl+Y redoes too)"},
     {"Ctrl+N", "new viewing spot: name, folder, source, camera, models"},
     {"Ctrl+O, Ctrl+S, Ctrl+Shift+S", "open (a file browser), save, save site as"},

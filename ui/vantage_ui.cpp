@@ -148,6 +148,7 @@ void VantageUi::handleKey(AuthoringSession& session, const KeyEvent& e) {
   if (key == keys::kDelete && landmarks.mode() && selected) landmarks.remove(*selected);
   if (key == keys::kEscape) landmarks.deselect();
   if (key == keys::letter('M')) view_.loupe = !view_.loupe;
+  if (key == keys::letter('C')) view_.colourImage = !view_.colourImage;
   if (key == keys::letter('H')) session.setManualHead(!source.manualHead());
   if (key == keys::letter('F')) autoRefine(session, view_);
   if (key == keys::k0) fitImage(view_);

@@ -20,6 +20,8 @@ struct ViewState {
   float zoom = 1.0f;         // 1: the image fits the view
   ImVec2 panPx{0.0f, 0.0f};  // screen offset of the image centre from the view's centre
   bool loupe = true;         // magnifier at the cursor
+  // The camera image in colour when the source has it; off: the grey image the matcher sees.
+  bool colourImage = true;
   float loupeMagnification = 4.0f;
   bool showHelp = false;
   bool openDialog = false;

@@ -61,7 +61,8 @@ void SourceFeed::start(const Site& site) {
   runner_ = std::make_unique<SourceRunner>(
       [settings = settings_, basePath = basePath_, site, headPose, cache = panoramas_,
        truth = truth_, warnings = warnings_,
-       allowed = options_.allowedCameraPipeline]() mutable -> std::unique_ptr<Source> {
+       allowed = options_.allowedCameraPipeline,
+       colour = options_.colour]() mutable -> std::unique_ptr<Source> {
         if (settings.kind != SourceKind::kSimulator) {
           // Only the operator's opt-in opens a pipeline; the project's own flag is never set.
           settings.live.allowPipeline = !allowed.empty() && settings.live.camera == allowed;
@@ -73,6 +74,7 @@ void SourceFeed::start(const Site& site) {
         }
         SimulatorOptions o = simulatorOptionsFor(settings.simulator, basePath, site);
         o.headPose = headPose;
+        o.renderColour = colour;
         {
           std::lock_guard<std::mutex> lock(cache->mutex);
           if (cache->path != o.panoramaPath || !cache->panorama) {

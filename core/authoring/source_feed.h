@@ -22,6 +22,9 @@ struct SourceFeedOptions {
   bool startPaused = false;           // the source starts paused (tests step it)
   bool paced = true;                  // false: frames as fast as the source gives them
   std::string allowedCameraPipeline;  // a live camera that may be this pipeline or URL
+  // The simulator renders its colour view too (SimulatorOptions::renderColour), for the
+  // image view; recordings and live cameras give colour when they have it either way.
+  bool colour = true;
 };
 
 // The simulated sensor's true mounting while a simulator runs.
@@ -88,6 +91,13 @@ class SourceFeed {
   // --- the shown frame
   bool hasFrame() const { return frame_.serial > 0; }
   const cv::Mat& frameImage() const { return frame_.step.image; }  // empty before the first
+  // The shown frame in colour (CV_8UC3 BGR) when the source has it, else empty.
+  const cv::Mat& frameColour() const { return frame_.step.colour; }
+  // What the image view shows: the colour frame when `colour` is asked for and there is
+  // one, else the grey frame the matcher sees.
+  const cv::Mat& frameForView(bool colour) const {
+    return colour && !frameColour().empty() ? frameColour() : frameImage();
+  }
   int64_t frameIndex() const { return frame_.step.frameIndex; }
   int64_t frameTNs() const { return frame_.step.frameTNs; }
   uint64_t frameSerial() const { return frame_.serial; }

@@ -180,7 +180,7 @@ LiveCameraCapture::~LiveCameraCapture() = default;
 const LiveCamera& LiveCameraCapture::camera() const { return impl_->camera; }
 double LiveCameraCapture::fps() const { return impl_->fps; }
 
-bool LiveCameraCapture::read(cv::Mat& grey) {
+bool LiveCameraCapture::read(cv::Mat& grey, cv::Mat* colour) {
   const std::string& name = impl_->camera.name;
   cv::Mat raw;
   try {
@@ -193,15 +193,18 @@ bool LiveCameraCapture::read(cv::Mat& grey) {
     throw LiveSourceError(name + " gives frames of OpenCV depth " + std::to_string(raw.depth()) +
                           ", not 8 or 16 bits");
   }
+  if (colour) colour->release();
   switch (raw.channels()) {
     case 1:
       grey = raw;
       return true;
     case 3:
       cv::cvtColor(raw, grey, cv::COLOR_BGR2GRAY);
+      if (colour) *colour = raw;
       return true;
     case 4:
       cv::cvtColor(raw, grey, cv::COLOR_BGRA2GRAY);
+      if (colour) cv::cvtColor(raw, *colour, cv::COLOR_BGRA2BGR);
       return true;
     default:
       throw LiveSourceError(name + " gives frames with " + std::to_string(raw.channels()) +

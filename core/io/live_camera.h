@@ -33,7 +33,8 @@ struct LiveCamera {
 LiveCamera resolveLiveCamera(const std::string& camera, bool allowPipeline);
 
 // An opened live camera. Frames come as CV_8UC1 (BGR and BGRA through cvtColor, 16-bit
-// scaled by 1/256) of whatever size the camera gives: callers check it against theirs.
+// scaled by 1/256) of whatever size the camera gives: callers check it against theirs; and,
+// when asked and the camera gives colour, as CV_8UC3 BGR beside it.
 class LiveCameraCapture {
  public:
   // resolveLiveCamera, then OpenCV with the named backend. Throws LiveSourceError.
@@ -51,7 +52,8 @@ class LiveCameraCapture {
 
   // Blocks for the next frame; false when there is none: the end of a file or stream, or a
   // device that stopped delivering. Throws LiveSourceError for a frame it cannot convert.
-  bool read(cv::Mat& grey);
+  // `colour`, when given, gets the frame's colour (BGR) or is released for a grey camera.
+  bool read(cv::Mat& grey, cv::Mat* colour = nullptr);
 
  private:
   struct Impl;

@@ -25,10 +25,13 @@ class LiveSource : public Source {
     }
     capture_ = std::make_unique<LiveCameraCapture>(options_.camera, options_.allowPipeline);
     // The first frame now, so that a camera of the wrong size is refused at open.
-    cv::Mat first;
-    if (!readGrey(first)) throw LiveSourceError(capture_->name() + " opened but gave no frame");
-    if (capture_->isFile())
-      pendingFirst_ = first;  // a live camera's first frame is stale by next()
+    cv::Mat first, firstColour;
+    if (!readGrey(first, firstColour))
+      throw LiveSourceError(capture_->name() + " opened but gave no frame");
+    if (capture_->isFile()) {  // a live camera's first frame is stale by next()
+      pendingFirst_ = first;
+      pendingFirstColour_ = firstColour;
+    }
   }
 
   const CameraIntrinsics& camera() const override { return options_.intrinsics; }
@@ -36,10 +39,12 @@ class LiveSource : public Source {
   int64_t frameCount() const override { return -1; }
 
   bool next(SourceStep& step) override {
-    cv::Mat grey;
+    cv::Mat grey, colour;
     if (!pendingFirst_.empty()) {
       grey = pendingFirst_;
+      colour = pendingFirstColour_;
       pendingFirst_.release();
+      pendingFirstColour_.release();
       paceStart_ = std::chrono::steady_clock::now();
     } else {
       if (capture_->isFile()) {  // a video file plays at its own rate, like a camera
@@ -47,7 +52,7 @@ class LiveSource : public Source {
             paceStart_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                              std::chrono::duration<double>(index_ / capture_->fps())));
       }
-      if (!readGrey(grey)) {
+      if (!readGrey(grey, colour)) {
         if (capture_->isDevice())
           throw LiveSourceError(capture_->name() + " stopped delivering frames");
         return false;  // the end of a video file or stream
@@ -67,6 +72,7 @@ class LiveSource : public Source {
     step.frameIndex = index_++;
     step.frameTNs = tNs;
     step.image = grey;
+    step.colour = colour;
     step.truth.reset();
     lastFrameTNs_ = tNs;
     frames_ = index_;
@@ -87,9 +93,10 @@ class LiveSource : public Source {
   }
 
  private:
-  // The next frame as CV_8UC1 of the intrinsics' size; false when there is none.
-  bool readGrey(cv::Mat& grey) {
-    if (!capture_->read(grey)) return false;
+  // The next frame as CV_8UC1 of the intrinsics' size, and its colour (BGR, or empty for a
+  // grey camera); false when there is none.
+  bool readGrey(cv::Mat& grey, cv::Mat& colour) {
+    if (!capture_->read(grey, &colour)) return false;
     const CameraIntrinsics& k = options_.intrinsics;
     if (grey.cols != k.width || grey.rows != k.height) {
       throw LiveSourceError(capture_->name() + " gives " + sizeText(grey.cols, grey.rows) +
@@ -101,7 +108,7 @@ class LiveSource : public Source {
   LiveSourceOptions options_;
   UdpSensorReceiver receiver_;
   std::unique_ptr<LiveCameraCapture> capture_;
-  cv::Mat pendingFirst_;
+  cv::Mat pendingFirst_, pendingFirstColour_;
   std::chrono::steady_clock::time_point paceStart_ = std::chrono::steady_clock::now();
   std::deque<SensorSample> waiting_;  // received, stamped after the newest frame
   int64_t index_ = 0;

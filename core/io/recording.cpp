@@ -72,8 +72,11 @@ std::string pngRelPath(int64_t index) { return std::string(kFramesDir) + "/" + p
 
 const char* storageName(FrameStorage s) { return s == FrameStorage::kMjpgAvi ? "avi" : "png"; }
 
-// Checks a decoded frame against the meta's camera and returns it as CV_8UC1.
-cv::Mat checkedFrame(cv::Mat image, const std::string& name, const CameraIntrinsics& cam) {
+// Checks a decoded frame against the meta's camera and returns it as CV_8UC1; `colour`,
+// when given, gets a 3-channel frame as it is (released for a grey one).
+cv::Mat checkedFrame(cv::Mat image, const std::string& name, const CameraIntrinsics& cam,
+                     cv::Mat* colour = nullptr) {
+  if (colour) colour->release();
   if (image.empty()) fail(name, "cannot be read");
   if (image.depth() != CV_8U)
     fail(name,
@@ -81,6 +84,7 @@ cv::Mat checkedFrame(cv::Mat image, const std::string& name, const CameraIntrins
   if (image.channels() == 3) {
     cv::Mat grey;
     cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    if (colour) *colour = image;
     image = grey;
   } else if (image.channels() != 1) {
     fail(name, "expected a grey image, got " + std::to_string(image.channels()) + " channels");
@@ -237,6 +241,7 @@ nlohmann::ordered_json metaToJson(const RecordingMeta& m, bool complete, const i
   j["fps"] = m.fps;
   j["sensor_rate_hz"] = m.sensorRateHz;
   j["frames"] = {{"storage", storageName(m.storage)}};
+  if (m.colourFrames) j["frames"]["colour"] = true;  // absent: grey, as before it existed
   if (counts) j["counts"] = {{"frames", counts[0]}, {"sensor", counts[1]}, {"truth", counts[2]}};
   if (m.simulation) {
     const SimulationInfo& s = *m.simulation;
@@ -321,6 +326,7 @@ ParsedMeta parseMeta(const json& j) {
     m.storage = FrameStorage::kMjpgAvi;
   else
     fail(metaWhere("frames.storage"), "expected 'png' or 'avi', got " + inQuotes(storage));
+  if (frames.contains("colour")) m.colourFrames = getBool(frames, "frames", "colour");
 
   if (m.complete) {
     const json& counts = getObject(j, "", "counts");
@@ -483,7 +489,8 @@ bool checkPngFrameHeader(const fs::path& path, const std::string& name,
 
 // A whole PNG frame file: header checked, then decoded. A PNG ends with an empty IEND chunk
 // (PNG spec 11.2.5); without it the file was cut short, which is said before decoding.
-cv::Mat readPngFrame(const fs::path& path, const std::string& name, const CameraIntrinsics& cam) {
+cv::Mat readPngFrame(const fs::path& path, const std::string& name, const CameraIntrinsics& cam,
+                     cv::Mat* colour) {
   std::string bytes;
   try {
     bytes = readFileBounded(path.string(), kMaxPngBytes);
@@ -504,7 +511,7 @@ cv::Mat readPngFrame(const fs::path& path, const std::string& name, const Camera
     fail(name, std::string("cannot be decoded: ") + e.what());
   }
   if (image.empty()) fail(name, "cannot be decoded (corrupt PNG data)");
-  return checkedFrame(image, name, cam);
+  return checkedFrame(image, name, cam, colour);
 }
 
 // The video's frame size against the camera, before a frame is decoded.
@@ -738,7 +745,7 @@ RecordingWriter::RecordingWriter(const std::string& dir, const RecordingMeta& me
     const cv::Size size(w.meta.camera.width, w.meta.camera.height);
     w.video.open((w.dir / kFramesAvi).string(), cv::CAP_FFMPEG,
                  cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), w.meta.fps, size,
-                 {cv::VIDEOWRITER_PROP_IS_COLOR, 0});
+                 {cv::VIDEOWRITER_PROP_IS_COLOR, w.meta.colourFrames ? 1 : 0});
     if (!w.video.isOpened())
       fail(std::string("RecordingWriter: ") + kFramesAvi,
            "cannot open an MJPG writer (OpenCV's FFmpeg backend is needed)");
@@ -762,8 +769,11 @@ void RecordingWriter::addFrame(int64_t tNs, const cv::Mat& image) {
   const std::string where = "RecordingWriter: addFrame " + std::to_string(w.frameCount);
   if (w.lastFrameT && tNs <= *w.lastFrameT)
     fail(where, timeOrderError("frame", tNs, *w.lastFrameT));
-  if (image.type() != CV_8UC1)
-    fail(where, "expected a CV_8UC1 image, got type " + std::to_string(image.type()));
+  const int expected = w.meta.colourFrames ? CV_8UC3 : CV_8UC1;
+  if (image.type() != expected)
+    fail(where, std::string("expected a ") + (w.meta.colourFrames ? "CV_8UC3" : "CV_8UC1") +
+                    " image" + (w.meta.colourFrames ? " (a colour recording)" : "") +
+                    ", got type " + std::to_string(image.type()));
   if (image.cols != w.meta.camera.width || image.rows != w.meta.camera.height)
     fail(where, "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                     ", the camera is " + std::to_string(w.meta.camera.width) + "x" +
@@ -828,7 +838,12 @@ void RecordingWriter::addTruth(const TruthSample& sample) {
 void RecordingWriter::add(const SourceStep& step) {
   for (const SensorSample& s : step.sensor) addSensor(s);
   if (step.truth) addTruth(*step.truth);
-  addFrame(step.frameTNs, step.image);
+  if (!impl_->meta.colourFrames) return addFrame(step.frameTNs, step.image);
+  if (!step.colour.empty()) return addFrame(step.frameTNs, step.colour);
+  cv::Mat bgr;
+  if (!step.image.empty() && step.image.type() == CV_8UC1)
+    cv::cvtColor(step.image, bgr, cv::COLOR_GRAY2BGR);
+  addFrame(step.frameTNs, bgr.empty() ? step.image : bgr);
 }
 
 void RecordingWriter::finish() {
@@ -952,18 +967,25 @@ Recording Recording::open(const std::string& dir, const RecordingOpenOptions& op
     if (!fs::is_directory(framesDir, ec)) fail(std::string(kFramesDir) + "/", "missing folder");
     while (present < rows && fs::exists(framesDir / pngName(present), ec)) ++present;
     // Every frame's header against the camera before any is decoded: a frame of another
-    // size or a huge one is refused here, colour frames (converted to grey) are reported.
-    int64_t colour = 0;
-    std::string firstColour;
+    // size or a huge one is refused here; colour frames in a grey recording (read converted
+    // to grey) and grey frames in a colour one (shown grey) are reported.
+    const bool colourRecording = rec.meta_.colourFrames;
+    int64_t odd = 0;
+    std::string firstOdd;
     for (int64_t i = 0; i < present; ++i) {
-      if (checkPngFrameHeader(framesDir / pngName(i), pngRelPath(i), rec.meta_.camera)) {
-        if (colour++ == 0) firstColour = pngRelPath(i);
+      if (checkPngFrameHeader(framesDir / pngName(i), pngRelPath(i), rec.meta_.camera) !=
+          colourRecording) {
+        if (odd++ == 0) firstOdd = pngRelPath(i);
       }
     }
-    if (colour > 0)
-      rec.warnings_.push_back(std::to_string(colour) + " of " + std::to_string(present) +
+    if (odd > 0 && !colourRecording)
+      rec.warnings_.push_back(std::to_string(odd) + " of " + std::to_string(present) +
                               " frames are colour images in a grey recording (first: " +
-                              firstColour + "); they are read converted to grey");
+                              firstOdd + "); they are read converted to grey");
+    if (odd > 0 && colourRecording)
+      rec.warnings_.push_back(std::to_string(odd) + " of " + std::to_string(present) +
+                              " frames are grey images in a colour recording (first: " +
+                              firstOdd + "); they have no colour to show");
     if (!partial) {
       if (present < rows)
         fail(pngRelPath(present), "missing (frames.csv lists " + std::to_string(rows) + " frames)");
@@ -1007,11 +1029,15 @@ struct FrameReader::Impl {
   fs::path dir;
   CameraIntrinsics camera;
   FrameStorage storage = FrameStorage::kPngSequence;
+  bool colourFrames = false;
   int64_t count = 0;
   cv::VideoCapture video;
   int64_t nextVideoIndex = -1;  // the frame video.read() returns next; -1: not open
 
-  cv::Mat read(int64_t index) {
+  cv::Mat read(int64_t index, cv::Mat* colourOut) {
+    // Colour only in a colour recording: a grey one reads exactly as before colour existed.
+    cv::Mat* colour = colourFrames ? colourOut : nullptr;
+    if (colourOut && !colour) colourOut->release();
     if (index < 0 || index >= count)
       throw std::out_of_range("frame " + std::to_string(index) + " of a recording with " +
                               std::to_string(count) + " frames");
@@ -1019,7 +1045,7 @@ struct FrameReader::Impl {
       const std::string rel = pngRelPath(index);
       std::error_code ec;
       if (!fs::exists(dir / rel, ec)) fail(rel, "missing");
-      return readPngFrame(dir / rel, rel, camera);
+      return readPngFrame(dir / rel, rel, camera, colour);
     }
     const std::string name = std::string(kFramesAvi) + " frame " + std::to_string(index);
     if (nextVideoIndex < 0) {
@@ -1042,7 +1068,7 @@ struct FrameReader::Impl {
     cv::Mat image;
     if (!video.read(image)) fail(name, "the video ends before it");
     ++nextVideoIndex;
-    return checkedFrame(image, name, camera);
+    return checkedFrame(image, name, camera, colour);
   }
 };
 
@@ -1050,6 +1076,7 @@ FrameReader::FrameReader(const Recording& recording) : impl_(std::make_unique<Im
   impl_->dir = recording.dir();
   impl_->camera = recording.meta().camera;
   impl_->storage = recording.meta().storage;
+  impl_->colourFrames = recording.meta().colourFrames;
   impl_->count = recording.frameCount();
 }
 
@@ -1057,9 +1084,11 @@ FrameReader::~FrameReader() = default;
 FrameReader::FrameReader(FrameReader&&) noexcept = default;
 FrameReader& FrameReader::operator=(FrameReader&&) noexcept = default;
 
-cv::Mat FrameReader::read(int64_t index) { return impl_->read(index); }
+cv::Mat FrameReader::read(int64_t index, cv::Mat* colour) { return impl_->read(index, colour); }
 
-cv::Mat Recording::readFrame(int64_t index) const { return FrameReader(*this).read(index); }
+cv::Mat Recording::readFrame(int64_t index, cv::Mat* colour) const {
+  return FrameReader(*this).read(index, colour);
+}
 
 // -----------------------------------------------------------------------------------------
 // Replay
@@ -1086,7 +1115,7 @@ class RecordingSource : public Source {
     const int64_t t = rec_.frameTimesNs()[static_cast<size_t>(next_)];
     step.frameIndex = next_;
     step.frameTNs = t;
-    step.image = frames_.read(next_);
+    step.image = frames_.read(next_, &step.colour);
     step.sensor.clear();
     const std::vector<SensorSample>& sensor = rec_.sensor();
     while (sensorPos_ < sensor.size() && sensor[sensorPos_].tNs <= t)

@@ -47,6 +47,9 @@ struct RecordingMeta {
   double sensorRateHz = 250.0;  // nominal; 0 when the recording has no sensor stream
   std::string source;           // "simulator", "euroc", "tum", "camera", ...
   FrameStorage storage = FrameStorage::kPngSequence;
+  // The frames are colour (8-bit BGR; meta.json "frames.colour"): the reader gives each
+  // frame as grey (for matching) and in colour (SourceStep::colour). False: grey frames.
+  bool colourFrames = false;
   std::optional<SimulationInfo> simulation;
   // Free-form JSON object from importers: where the data came from and the frame
   // conversions applied (docs/recording-format.md). Null when there is none.
@@ -76,11 +79,13 @@ class RecordingWriter {
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
-  void addFrame(int64_t tNs, const cv::Mat& image);  // CV_8UC1 of the meta's size
+  // CV_8UC1 of the meta's size; CV_8UC3 BGR when meta.colourFrames.
+  void addFrame(int64_t tNs, const cv::Mat& image);
   void addSensor(const SensorSample& sample);
   void addTruth(const TruthSample& sample);
   // Frame, its sensor samples and truth. The writer numbers frames itself 0, 1, ...;
-  // step.frameIndex is not checked.
+  // step.frameIndex is not checked. A colour recording stores step.colour (step.image as
+  // BGR when the step has no colour).
   void add(const SourceStep& step);
   // Waits for the PNG frames, flushes and closes everything, then replaces meta.json
   // (temporary file + rename) with "complete": true and the row counts. A second call does
@@ -113,13 +118,15 @@ class Recording {
   const std::vector<TruthSample>& truth() const { return truth_; }  // may be empty
   int64_t frameCount() const { return static_cast<int64_t>(frameTimesNs_.size()); }
   // What is readable but suspect, one line each naming the file: a CSV whose last row has no
-  // line end (cut short), colour frames in the grey recording. Readers print them.
+  // line end (cut short), colour frames in a grey recording, grey frames in a colour one.
+  // Readers print them.
   const std::vector<std::string>& warnings() const { return warnings_; }
 
   // Frame i, CV_8UC1; throws RecordingError for a missing, unreadable or wrong-sized image
   // and std::out_of_range for i outside [0, frameCount()). For an .avi this opens the video
-  // and seeks each time: use FrameReader to read many frames.
-  cv::Mat readFrame(int64_t index) const;
+  // and seeks each time: use FrameReader to read many frames. `colour`, when given, gets
+  // the frame in colour (CV_8UC3 BGR) in a colour recording, else it is released.
+  cv::Mat readFrame(int64_t index, cv::Mat* colour = nullptr) const;
 
  private:
   std::string dir_;
@@ -140,7 +147,7 @@ class FrameReader {
   FrameReader(FrameReader&&) noexcept;
   FrameReader& operator=(FrameReader&&) noexcept;
 
-  cv::Mat read(int64_t index);
+  cv::Mat read(int64_t index, cv::Mat* colour = nullptr);
 
  private:
   struct Impl;
@@ -153,7 +160,7 @@ class FrameReader {
 std::optional<TruthSample> interpolateTruth(const std::vector<TruthSample>& truth, int64_t tNs);
 
 // Replays a recording as a Source (frames in order, sensor samples between frames, truth
-// interpolated at frame times when the recording has it). Step i holds the sensor samples
+// interpolated at frame times when the recording has it; colour in a colour recording). Step i holds the sensor samples
 // with t in (t_{i-1}, t_i], step 0 all samples with t <= t_0; samples after the last frame
 // are not replayed. The source keeps its own copy of the recording (the overload taking an
 // rvalue moves it in).

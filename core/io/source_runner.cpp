@@ -71,6 +71,7 @@ bool SourceRunner::takeNewest(RunnerFrame& out) {
   out.step.frameIndex = newest_.step.frameIndex;
   out.step.frameTNs = newest_.step.frameTNs;
   out.step.image = newest_.step.image;  // shared: the source renders into a fresh buffer
+  out.step.colour = newest_.step.colour;
   out.step.truth = newest_.step.truth;
   out.step.sensor.clear();
   out.sensor.swap(pendingSensor_);
@@ -208,6 +209,7 @@ void SourceRunner::run(Factory factory) {
     newest_.step.frameIndex = step.frameIndex;
     newest_.step.frameTNs = step.frameTNs;
     newest_.step.image = step.image;
+    newest_.step.colour = step.colour;
     newest_.step.truth = step.truth;
     ++newest_.serial;
     lastFrameIndex_ = step.frameIndex;

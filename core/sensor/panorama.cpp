@@ -22,16 +22,25 @@ namespace vantage {
 // share level 0's pixels too), sized once so references into it stay valid; each entry is
 // written once, under its once_flag, and read only after it.
 struct Panorama::Pyramid {
-  Pyramid(const cv::Mat& level0, int count)
+  Pyramid(const cv::Mat& level0, const cv::Mat& colour0, int count)
       : levels(static_cast<size_t>(count)),
         paddedOnce(static_cast<size_t>(count)),
-        padded(static_cast<size_t>(count)) {
+        padded(static_cast<size_t>(count)),
+        colourLevels(static_cast<size_t>(count)),
+        colourPaddedOnce(static_cast<size_t>(count)),
+        colourPadded(static_cast<size_t>(count)) {
     levels[0] = level0;
+    colourLevels[0] = colour0;
   }
   std::once_flag levelsOnce;
   std::vector<cv::Mat> levels;
   std::vector<std::once_flag> paddedOnce;
   std::vector<cv::Mat> padded;
+  // The same for the colour image, built only when colour is asked for.
+  std::once_flag colourLevelsOnce;
+  std::vector<cv::Mat> colourLevels;
+  std::vector<std::once_flag> colourPaddedOnce;
+  std::vector<cv::Mat> colourPadded;
 };
 
 // Per-render state: the exact panorama coordinates at the coarse grid points.
@@ -73,10 +82,17 @@ double srgbDecode(double c) {
   return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
 }
 
+// An 8-bit image and its colour (empty for a grey one).
+struct Decoded {
+  cv::Mat grey;    // CV_8UC1
+  cv::Mat colour;  // CV_8UC3 BGR or empty
+};
+
 // Linear HDR (CV_32F, 1 or 3 channels) to 8-bit sRGB grey: luminance (Rec. 709), scaled
 // so its 99th percentile (nearest rank, over finite values) is 1, clipped, sRGB-encoded.
-// NaN and negative values count as black, +inf as white.
-cv::Mat toneMapHdr(const cv::Mat& linear) {
+// NaN and negative values count as black, +inf as white. A 3-channel image gives colour
+// too: each channel scaled by the same factor, clipped and encoded alike.
+Decoded toneMapHdr(const cv::Mat& linear) {
   cv::Mat lum;
   if (linear.channels() == 3)
     cv::transform(linear, lum, cv::Matx13f(0.0722f, 0.7152f, 0.2126f));  // B, G, R
@@ -101,21 +117,31 @@ cv::Mat toneMapHdr(const cv::Mat& linear) {
   // The 8-bit level of x is the number of thresholds <= x: exact rounding of the encoding.
   std::array<double, 255> thresholds;
   for (int i = 0; i < 255; ++i) thresholds[i] = srgbDecode((i + 0.5) / 255.0);
-  cv::Mat grey(lum.size(), CV_8UC1);
+  auto encode = [&](float v) {
+    const double value = v > 0 ? v * scale : 0.0;  // NaN fails v > 0
+    return static_cast<uint8_t>(std::upper_bound(thresholds.begin(), thresholds.end(), value) -
+                                thresholds.begin());
+  };
+  Decoded out;
+  out.grey.create(lum.size(), CV_8UC1);
   for (int y = 0; y < lum.rows; ++y) {
     const float* p = lum.ptr<float>(y);
-    uint8_t* q = grey.ptr<uint8_t>(y);
-    for (int x = 0; x < lum.cols; ++x) {
-      const double value = p[x] > 0 ? p[x] * scale : 0.0;  // NaN fails p[x] > 0
-      q[x] = static_cast<uint8_t>(std::upper_bound(thresholds.begin(), thresholds.end(), value) -
-                                  thresholds.begin());
+    uint8_t* q = out.grey.ptr<uint8_t>(y);
+    for (int x = 0; x < lum.cols; ++x) q[x] = encode(p[x]);
+  }
+  if (linear.channels() == 3) {
+    out.colour.create(linear.size(), CV_8UC3);
+    for (int y = 0; y < linear.rows; ++y) {
+      const float* p = linear.ptr<float>(y);
+      uint8_t* q = out.colour.ptr<uint8_t>(y);
+      for (int x = 0; x < 3 * linear.cols; ++x) q[x] = encode(p[x]);
     }
   }
-  return grey;
+  return out;
 }
 
-// Any supported image to 8-bit grey, in a buffer of its own.
-cv::Mat toGrey(const cv::Mat& image, const std::string& name) {
+// Any supported image to 8-bit grey and colour, in buffers of their own.
+Decoded decode(const cv::Mat& image, const std::string& name) {
   cv::Mat colour;
   switch (image.channels()) {
     case 1:
@@ -134,16 +160,18 @@ cv::Mat toGrey(const cv::Mat& image, const std::string& name) {
       throw PanoramaError(name + ": unsupported image with " + std::to_string(image.channels()) +
                           " channels (expected 1, 3 or 4)");
   }
-  cv::Mat grey;
+  Decoded out;
   switch (image.depth()) {
     case CV_8U:
     case CV_16U:
-      if (colour.channels() == 3)
-        cv::cvtColor(colour, grey, cv::COLOR_BGR2GRAY);
-      else
-        grey = colour.clone();
-      if (grey.depth() == CV_16U) grey.convertTo(grey, CV_8U, 1.0 / 257.0);
-      return grey;
+      if (colour.channels() == 3) {
+        cv::cvtColor(colour, out.grey, cv::COLOR_BGR2GRAY);
+        colour.convertTo(out.colour, CV_8U, colour.depth() == CV_16U ? 1.0 / 257.0 : 1.0);
+      } else {
+        out.grey = colour.clone();
+      }
+      if (out.grey.depth() == CV_16U) out.grey.convertTo(out.grey, CV_8U, 1.0 / 257.0);
+      return out;
     case CV_32F:
       return toneMapHdr(colour);
     default:
@@ -239,8 +267,10 @@ Panorama Panorama::fromImage(const cv::Mat& image, const std::string& name) {
                         sizeText(image));
   Panorama p;
   p.name_ = name;
-  p.levels_ = {toGrey(image, name)};
-  p.pyramid_ = std::make_shared<Pyramid>(p.levels_.front(), levelCountFor(image.rows));
+  Decoded decoded = decode(image, name);
+  p.levels_ = {decoded.grey};
+  p.colour_ = decoded.colour;
+  p.pyramid_ = std::make_shared<Pyramid>(p.levels_.front(), p.colour_, levelCountFor(image.rows));
   return p;
 }
 
@@ -316,6 +346,26 @@ const cv::Mat& Panorama::paddedLevel(int k) const {
     cv::copyMakeBorder(wrapped, pyramid_->padded[i], 1, 1, 0, 0, cv::BORDER_REPLICATE);
   });
   return pyramid_->padded[i];
+}
+
+const cv::Mat& Panorama::colourLevel(int k) const {
+  assert(pyramid_ && "colourLevel() of a moved-from Panorama");
+  assert(hasColour() && k >= 0 && k < levelCount());
+  k = std::clamp(k, 0, levelCount() - 1);
+  if (k == 0) return colour_;
+  std::call_once(pyramid_->colourLevelsOnce, [this] { buildLevels(pyramid_->colourLevels); });
+  return pyramid_->colourLevels[static_cast<size_t>(k)];
+}
+
+const cv::Mat& Panorama::paddedColourLevel(int k) const {
+  const cv::Mat& source = colourLevel(k);  // validates k
+  const size_t i = static_cast<size_t>(k);
+  std::call_once(pyramid_->colourPaddedOnce[i], [&] {
+    cv::Mat wrapped;
+    cv::copyMakeBorder(source, wrapped, 0, 0, 1, 1, cv::BORDER_WRAP);
+    cv::copyMakeBorder(wrapped, pyramid_->colourPadded[i], 1, 1, 0, 0, cv::BORDER_REPLICATE);
+  });
+  return pyramid_->colourPadded[i];
 }
 
 Vec2 Panorama::pixelFromDirection(const Vec3& d, int width, int height) {
@@ -571,14 +621,29 @@ cv::Mat PanoramaCamera::sampleMap(const Mat3& R_VW) const {
 }
 
 void PanoramaCamera::render(const Mat3& R_VW, cv::Mat& out) const {
+  renderInto(R_VW, out, nullptr);
+}
+
+void PanoramaCamera::renderWithColour(const Mat3& R_VW, cv::Mat& grey, cv::Mat& colour) const {
+  if (!panorama_->hasColour()) {
+    colour.release();
+    renderInto(R_VW, grey, nullptr);
+    return;
+  }
+  renderInto(R_VW, grey, &colour);
+}
+
+void PanoramaCamera::renderInto(const Mat3& R_VW, cv::Mat& out, cv::Mat* colour) const {
   const int w = camera_.width(), h = camera_.height();
   out.create(h, w, CV_8UC1);
+  if (colour) colour->create(h, w, CV_8UC3);
   Grid grid;
   computeGrid(R_VW, grid);
   // The padded level has its pixel (u, v) at (u + 1, v + 1) and covers every coordinate
   // the map holds, taps included, so remap never meets a border (which could not wrap
   // in u while clamping in v).
   const cv::Mat& src = panorama_->paddedLevel(level_);
+  const cv::Mat* colourSrc = colour ? &panorama_->paddedColourLevel(level_) : nullptr;
   cv::parallel_for_(cv::Range(0, gridRows_ - 1), [&](const cv::Range& range) {
     cv::Mat band;
     for (int j = range.start; j < range.end; ++j) {
@@ -587,6 +652,11 @@ void PanoramaCamera::render(const Mat3& R_VW, cv::Mat& out) const {
       mapBand(grid, j, 1.0f, band);
       cv::Mat dst = out.rowRange(y0, y1);
       cv::remap(src, dst, band, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      if (colourSrc) {
+        cv::Mat colourDst = colour->rowRange(y0, y1);
+        cv::remap(*colourSrc, colourDst, band, cv::noArray(), cv::INTER_LINEAR,
+                  cv::BORDER_REPLICATE);
+      }
     }
   });
 }

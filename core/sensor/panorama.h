@@ -1,5 +1,6 @@
-// An equirectangular 360 x 180 deg panorama as an 8-bit grey image, and the mapping
-// between world directions and panorama pixels (docs/conventions.md, "Panoramas").
+// An equirectangular 360 x 180 deg panorama as an 8-bit grey image (and 8-bit colour when
+// the file has it), and the mapping between world directions and panorama pixels
+// (docs/conventions.md, "Panoramas").
 #pragma once
 
 #include <cstddef>
@@ -34,12 +35,17 @@ ImageHeader readPanoramaHeader(const std::string& path);
 class Panorama {
  public:
   // Loads JPEG/PNG (8- or 16-bit) or OpenEXR (HDR: tone-mapped so the 99th percentile of
-  // luminance maps to white, then sRGB-encoded) and converts to 8-bit grey.
+  // luminance maps to white, then sRGB-encoded) and converts to 8-bit grey. A colour file
+  // keeps its colour too, 8-bit BGR: each channel scaled as the luminance, sRGB-encoded.
   static Panorama load(const std::string& path);
   // From an image in memory (8U/16U/32F, 1 or 3 channels, BGR); must be 2:1.
   static Panorama fromImage(const cv::Mat& image, const std::string& name = "image");
 
   const cv::Mat& grey() const { return levels_.front(); }  // CV_8UC1, width = 2 * height
+  // CV_8UC3 BGR of grey()'s size when the image had colour (3 or 4 channels), else empty.
+  // For 8- and 16-bit images grey() is its cv::COLOR_BGR2GRAY.
+  const cv::Mat& colour() const { return colour_; }
+  bool hasColour() const { return !colour_.empty(); }
   int width() const { return grey().cols; }
   int height() const { return grey().rows; }
   const std::string& name() const { return name_; }
@@ -49,6 +55,8 @@ class Panorama {
   // both sides, averaging with wrap-around in azimuth). Built on demand, cached.
   const cv::Mat& level(int k) const;
   int levelCount() const;
+  // Level k of the colour pyramid, built the same way (on demand, cached); hasColour() only.
+  const cv::Mat& colourLevel(int k) const;
 
   // World direction (any length, y up) to panorama pixel (u right, v down, pixel centres
   // at integers). Azimuth 0 (looking along -z) is the centre column; positive azimuth
@@ -63,8 +71,10 @@ class Panorama {
   // Level k with one wrapped column on each side and one replicated row above and below,
   // so a bilinear sampler needs no border handling. Built on demand, cached.
   const cv::Mat& paddedLevel(int k) const;
+  const cv::Mat& paddedColourLevel(int k) const;
 
   std::string name_;
+  cv::Mat colour_;
   mutable std::vector<cv::Mat> levels_;  // just level 0; the rest live in pyramid_
   std::shared_ptr<Pyramid> pyramid_;
 };
@@ -83,6 +93,10 @@ class PanoramaCamera {
   // reallocated only when its size or type differs. Safe to call from several threads.
   void render(const Mat3& R_VW, cv::Mat& out) const;
   cv::Mat render(const Mat3& R_VW) const;
+  // The grey view as render() gives it (the same pixels) and the colour view sampled at the
+  // same coordinates from the colour pyramid, CV_8UC3 BGR; `colour` is released when the
+  // panorama has no colour. One map serves both.
+  void renderWithColour(const Mat3& R_VW, cv::Mat& grey, cv::Mat& colour) const;
 
   // The pyramid level render() samples: floor(log2(footprint)) (0 when < 2, at most the
   // last level), the footprint being the angle a centre pixel spans, 1 / min(fx, fy) rad,
@@ -97,6 +111,7 @@ class PanoramaCamera {
   struct Grid;
   void computeGrid(const Mat3& R_VW, Grid& grid) const;
   void mapBand(const Grid& grid, int cellRow, float offset, cv::Mat& band) const;
+  void renderInto(const Mat3& R_VW, cv::Mat& grey, cv::Mat* colour) const;
 
   std::shared_ptr<const Panorama> panorama_;
   PinholeCamera camera_;

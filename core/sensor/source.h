@@ -27,7 +27,10 @@ struct TruthSample {
 struct SourceStep {
   int64_t frameIndex = 0;
   int64_t frameTNs = 0;
-  cv::Mat image;                     // CV_8UC1, the source camera's size
+  cv::Mat image;                     // CV_8UC1, the source camera's size: what matching uses
+  // CV_8UC3 BGR of the same size when the source has colour (for people to look at), else
+  // empty. image is the same whether or not colour is given.
+  cv::Mat colour;
   std::vector<SensorSample> sensor;  // t in (previous frame's t, this frame's t], ascending
   std::optional<TruthSample> truth;  // at frameTNs, when known
 };

@@ -193,6 +193,7 @@ RecordingMeta Simulator::recordingMeta(FrameStorage storage) const {
   meta.sensorRateHz = options_.sensor.rateHz;
   meta.source = "simulator";
   meta.storage = storage;
+  meta.colourFrames = options_.renderColour && panorama_->hasColour();
   meta.simulation = simulationInfo();
   meta.provenance.get() = {{"simulator", imagingJson(options_)}};
   return meta;
@@ -229,16 +230,24 @@ void Simulator::drawOccluders(double tS, const Mat3& R_VW, cv::Mat& image) const
                        static_cast<int>(std::lround(p.y() * (1 << kShift))));
     };
     const int thickness = std::max(1, static_cast<int>(std::lround(o.widthDeg * pxPerDeg)));
-    cv::line(image, fixed(pt.pixel), fixed(pb.pixel), cv::Scalar(o.grey), thickness, cv::LINE_AA,
-             kShift);
+    cv::line(image, fixed(pt.pixel), fixed(pb.pixel), cv::Scalar::all(o.grey), thickness,
+             cv::LINE_AA, kShift);
   }
 }
 
-void Simulator::addNoise(cv::Mat& image) {
-  // A random window of the tile: as good as fresh noise for matching, at a memory read's cost.
-  const int x0 = static_cast<int>(noiseOffsets_.uniformInt(0, noiseTile_.cols - image.cols));
-  const int y0 = static_cast<int>(noiseOffsets_.uniformInt(0, noiseTile_.rows - image.rows));
-  cv::add(image, noiseTile_(cv::Rect(x0, y0, image.cols, image.rows)), image, cv::noArray(), CV_8U);
+void Simulator::addNoise(cv::Mat& image, int x0, int y0) const {
+  const cv::Mat window = noiseTile_(cv::Rect(x0, y0, image.cols, image.rows));
+  if (image.channels() == 1) {
+    cv::add(image, window, image, cv::noArray(), CV_8U);
+    return;
+  }
+  const int channels = image.channels();
+  for (int r = 0; r < image.rows; ++r) {
+    const int16_t* n = window.ptr<int16_t>(r);
+    uint8_t* p = image.ptr<uint8_t>(r);
+    for (int c = 0; c < image.cols; ++c)
+      for (int k = 0; k < channels; ++k, ++p) *p = cv::saturate_cast<uint8_t>(*p + n[c]);
+  }
 }
 
 bool Simulator::next(SourceStep& step) {
@@ -254,15 +263,36 @@ bool Simulator::next(SourceStep& step) {
   sensor_->generateUntil(tNs, step.sensor);
   step.truth = TruthSample{tNs, toQuat(R_VW)};
 
-  // Render into the step's buffer unless someone else still holds it (e.g. a frame queued).
+  // Render into the step's buffers unless someone else still holds them (a frame queued).
   if (step.image.u != nullptr && step.image.u->refcount > 1) step.image = cv::Mat();
+  if (step.colour.u != nullptr && step.colour.u->refcount > 1) step.colour = cv::Mat();
   const auto renderStart = std::chrono::steady_clock::now();
-  renderer_->render(R_VW, step.image);
+  if (options_.renderColour)
+    renderer_->renderWithColour(R_VW, step.image, step.colour);
+  else
+    renderer_->render(R_VW, step.image);
+  if (!options_.renderColour) step.colour.release();
   lastRenderMs_ = msSince(renderStart);
 
-  if (!occluders_.empty()) drawOccluders(tS, R_VW, step.image);
-  if (options_.exposureDriftPercent > 0) step.image.convertTo(step.image, CV_8U, gainAt(tS));
-  if (!noiseTile_.empty()) addNoise(step.image);
+  // The same effects on both views, the noise one window for both (grey stays as it was).
+  const bool colour = !step.colour.empty();
+  if (!occluders_.empty()) {
+    drawOccluders(tS, R_VW, step.image);
+    if (colour) drawOccluders(tS, R_VW, step.colour);
+  }
+  if (options_.exposureDriftPercent > 0) {
+    const double gain = gainAt(tS);
+    step.image.convertTo(step.image, CV_8U, gain);
+    if (colour) step.colour.convertTo(step.colour, CV_8U, gain);
+  }
+  if (!noiseTile_.empty()) {
+    // A random window of the tile: as good as fresh noise for matching, at a memory
+    // read's cost.
+    const int x0 = static_cast<int>(noiseOffsets_.uniformInt(0, noiseTile_.cols - step.image.cols));
+    const int y0 = static_cast<int>(noiseOffsets_.uniformInt(0, noiseTile_.rows - step.image.rows));
+    addNoise(step.image, x0, y0);
+    if (colour) addNoise(step.colour, x0, y0);
+  }
 
   ++frameIndex_;
   lastStepMs_ = msSince(start);

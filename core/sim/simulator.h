@@ -35,6 +35,10 @@ struct SimulatorOptions {
   std::shared_ptr<const HeadPoseProvider> headPose;
   uint64_t seed = 1;
 
+  // Also render the colour view (SourceStep::colour) when the panorama has colour: for
+  // people to look at (the tool). The grey frame is the same either way; off costs nothing.
+  bool renderColour = false;
+
   double imageNoiseSigma = 2.0;  // Gaussian image noise, grey levels (0: none)
   // Slow exposure (gain) drift: the image is scaled by 1 + g(t) with |g| <= this percent,
   // a sum of three sinusoids with periods around exposurePeriodSec (0: none).
@@ -68,7 +72,9 @@ class Simulator : public Source {
   int64_t frameCount() const override { return frameCount_; }
   // Step i: the frame rendered at the true R_VW(t_i), t_i = round(i * 1e9 / fps) ns, the
   // sensor samples stamped in (t_{i-1}, t_i] (step 0: those at t <= 0) and the truth at t_i.
-  // step.image is reused when the caller holds no other reference to it.
+  // step.image (and step.colour) are reused when the caller holds no other reference to
+  // them. With options.renderColour the colour view gets the same occluders, exposure gain
+  // and noise as the grey one (the same noise on each channel), so it looks alike.
   bool next(SourceStep& step) override;
   // The next step will be frame `index` (its sensor samples those after frame index - 1).
   // The sensor is replayed from the start when going back, so a seek gives the same
@@ -89,7 +95,8 @@ class Simulator : public Source {
   Mat3 trueR_VW(int64_t tNs) const { return headPose_->R_VW(tNs); }
   int64_t frameTNs(int64_t index) const;
 
-  // What a recording of this run records about its making, and the whole meta.json.
+  // What a recording of this run records about its making, and the whole meta.json (colour
+  // frames when the run renders colour).
   SimulationInfo simulationInfo() const;
   RecordingMeta recordingMeta(FrameStorage storage) const;
 
@@ -101,7 +108,8 @@ class Simulator : public Source {
   struct Occluder;
   void drawOccluders(double tS, const Mat3& R_VW, cv::Mat& image) const;
   double gainAt(double tS) const;
-  void addNoise(cv::Mat& image);
+  // Adds the noise tile's window at (x0, y0) to each channel of image.
+  void addNoise(cv::Mat& image, int x0, int y0) const;
   std::unique_ptr<SimulatedSensor> makeSensor() const;
 
   SimulatorOptions options_;

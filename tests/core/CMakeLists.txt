@@ -115,6 +115,7 @@ vantage_add_test(core/authoring trace_editor authoring/trace_editor_test.cpp)
 vantage_add_test(core/authoring remembered_folders authoring/remembered_folders_test.cpp)
 vantage_add_test(core/authoring model_placement authoring/model_placement_test.cpp)
 vantage_add_test(core/authoring site_setup authoring/site_setup_test.cpp)
+vantage_add_test(core/authoring source_feed authoring/source_feed_test.cpp)
 
 # Each layer includes only itself and the layers before it; nothing under core/ lies outside
 # a layer folder.

@@ -299,6 +299,77 @@ TEST(Recording, AviRoundTripIsCloseAndSeeksExactly) {
   EXPECT_THROW(reader.read(24), std::out_of_range);
 }
 
+// A colour frame: frameImage(i) in B, its mirror in G, a constant-ish ramp in R.
+cv::Mat colourFrame(int64_t i) {
+  const cv::Mat b = frameImage(i);
+  cv::Mat g, r(b.size(), CV_8UC1);
+  cv::flip(b, g, 1);
+  for (int y = 0; y < r.rows; ++y)
+    for (int x = 0; x < r.cols; ++x) r.at<uchar>(y, x) = static_cast<uchar>(60 + 2 * y);
+  cv::Mat bgr;
+  cv::merge(std::vector<cv::Mat>{b, g, r}, bgr);
+  return bgr;
+}
+
+// A colour recording (meta.json "frames.colour") reads back as grey for matching and in
+// colour for the view: PNG exactly, MJPG within its loss; a grey one has no colour.
+TEST(Recording, ColourRecordingReadsBackAsColourAndGrey) {
+  for (const FrameStorage storage : {FrameStorage::kPngSequence, FrameStorage::kMjpgAvi}) {
+    TempDir tmp;
+    const fs::path dir = tmp / "rec";
+    RecordingMeta meta = smallMeta(storage);
+    meta.colourFrames = true;
+    {
+      RecordingWriter writer(dir.string(), meta);
+      EXPECT_THROW(writer.addFrame(frameTime(0), frameImage(0)), RecordingError);  // grey
+      for (int64_t i = 0; i < 6; ++i) {
+        SourceStep step;
+        step.frameTNs = frameTime(i);
+        step.image = frameImage(i);  // what a source gives: grey beside its colour
+        step.colour = colourFrame(i);
+        writer.add(step);
+      }
+      writer.finish();
+    }
+    EXPECT_EQ(readJson(dir / "meta.json")["frames"]["colour"], true);
+    const Recording rec = Recording::open(dir.string());
+    EXPECT_TRUE(rec.meta().colourFrames);
+    EXPECT_TRUE(rec.warnings().empty());
+    const std::unique_ptr<Source> source = makeRecordingSource(rec);
+    SourceStep step;
+    for (int64_t i = 0; i < 6; ++i) {
+      ASSERT_TRUE(source->next(step));
+      ASSERT_EQ(step.image.type(), CV_8UC1);
+      ASSERT_EQ(step.colour.type(), CV_8UC3);
+      cv::Mat grey;
+      cv::cvtColor(colourFrame(i), grey, cv::COLOR_BGR2GRAY);
+      if (storage == FrameStorage::kPngSequence) {
+        EXPECT_EQ(cv::norm(step.colour, colourFrame(i), cv::NORM_INF), 0) << i;
+        EXPECT_EQ(cv::norm(step.image, grey, cv::NORM_INF), 0) << i;
+      } else {
+        EXPECT_LT(cv::norm(step.colour, colourFrame(i), cv::NORM_L1) / step.colour.total() / 3,
+                  6.0)
+            << i;
+        EXPECT_LT(cv::norm(step.image, grey, cv::NORM_L1) / step.image.total(), 4.0) << i;
+      }
+    }
+    cv::Mat colour;
+    EXPECT_EQ(cv::norm(rec.readFrame(2, &colour), rec.readFrame(2), cv::NORM_INF), 0);
+    EXPECT_EQ(colour.type(), CV_8UC3);
+  }
+  // Grey recordings, as written before colour existed: no key, no colour.
+  TempDir tmp;
+  writeRecording(tmp / "grey", smallMeta(FrameStorage::kPngSequence), 3);
+  EXPECT_FALSE(readJson(tmp / "grey" / "meta.json")["frames"].contains("colour"));
+  const Recording rec = Recording::open((tmp / "grey").string());
+  EXPECT_FALSE(rec.meta().colourFrames);
+  SourceStep step;
+  step.colour = cv::Mat(2, 2, CV_8UC3);
+  ASSERT_TRUE(makeRecordingSource(rec)->next(step));
+  EXPECT_TRUE(step.colour.empty());
+  EXPECT_EQ(cv::norm(step.image, frameImage(0), cv::NORM_INF), 0);
+}
+
 TEST(Recording, SourceReplaysSamplesBetweenFramesAndInterpolatesTruth) {
   TempDir tmp;
   const fs::path dir = tmp / "rec";
@@ -667,6 +738,30 @@ TEST_F(RecordingBadInput, ColourFramesAndAnUnterminatedLastRowAreWarnedAbout) {
                   "1 of 6 frames are colour images in a grey recording (first: "
                   "frames/000003.png); they are read converted to grey"));
   EXPECT_EQ(cv::norm(rec.readFrame(3), frameImage(3, 64, 48), cv::NORM_INF), 0);
+}
+
+// A grey frame in a colour recording: read, shown grey, warned about.
+TEST_F(RecordingBadInput, GreyFramesInAColourRecordingAreWarnedAbout) {
+  nlohmann::json meta = readJson(file("meta.json"));
+  meta["frames"]["colour"] = true;
+  writeJson(file("meta.json"), meta);
+  for (int64_t i = 0; i < 6; ++i) {
+    cv::Mat colour;
+    cv::cvtColor(frameImage(i, 64, 48), colour, cv::COLOR_GRAY2BGR);
+    if (i != 4) cv::imwrite(file("frames/00000" + std::to_string(i) + ".png").string(), colour);
+  }
+  const Recording rec = Recording::open(dir().string());
+  EXPECT_THAT(rec.warnings(), ::testing::ElementsAre(
+                                  "1 of 6 frames are grey images in a colour recording (first: "
+                                  "frames/000004.png); they have no colour to show"));
+  cv::Mat colour;
+  EXPECT_EQ(cv::norm(rec.readFrame(4, &colour), frameImage(4, 64, 48), cv::NORM_INF), 0);
+  EXPECT_TRUE(colour.empty());
+  EXPECT_EQ(cv::norm(rec.readFrame(3, &colour), frameImage(3, 64, 48), cv::NORM_INF), 0);
+  EXPECT_EQ(colour.type(), CV_8UC3);
+  meta["frames"]["colour"] = "yes";
+  writeJson(file("meta.json"), meta);
+  EXPECT_EQ(openError(dir()), "meta.json: frames.colour: expected true or false, got string");
 }
 
 TEST_F(RecordingBadInput, FrameFilesAgainstFramesCsv) {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -239,6 +240,42 @@ TEST(Panorama, ToneMapsHdrByThe99thPercentile) {
   EXPECT_EQ(g.at<uint8_t>(5, 5), 255);
   // All black stays black.
   EXPECT_EQ(cv::countNonZero(Panorama::fromImage(cv::Mat::zeros(10, 20, CV_32FC3)).grey()), 0);
+}
+
+TEST(Panorama, KeepsTheColourOfAColourImage) {
+  // 8- and 16-bit colour: the colour as it was (in 8 bits), the grey its BGR2GRAY.
+  cv::Mat bgr(4, 8, CV_8UC3, cv::Scalar(30, 160, 220));
+  bgr.at<cv::Vec3b>(1, 2) = cv::Vec3b(255, 0, 0);
+  const Panorama p = Panorama::fromImage(bgr);
+  ASSERT_TRUE(p.hasColour());
+  EXPECT_EQ(p.colour().type(), CV_8UC3);
+  EXPECT_EQ(cv::norm(p.colour(), bgr, cv::NORM_INF), 0);
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(cv::norm(p.grey(), grey, cv::NORM_INF), 0);
+  EXPECT_NE(p.colour().data, bgr.data);  // its own copy
+  const Panorama wide = Panorama::fromImage(cv::Mat(4, 8, CV_16UC3, cv::Scalar(30, 160, 220) * 257));
+  EXPECT_EQ(wide.colour().at<cv::Vec3b>(2, 5), cv::Vec3b(30, 160, 220));
+  EXPECT_EQ(Panorama::fromImage(cv::Mat(4, 8, CV_8UC4, cv::Scalar(1, 2, 3, 4)))
+                .colour()
+                .at<cv::Vec3b>(0, 0),
+            cv::Vec3b(1, 2, 3));
+  // Grey images have none.
+  EXPECT_FALSE(Panorama::fromImage(cv::Mat(4, 8, CV_8UC1, cv::Scalar(9))).hasColour());
+  EXPECT_FALSE(Panorama::fromImage(cv::Mat(4, 8, CV_32FC1, cv::Scalar(1))).hasColour());
+
+  // HDR: each channel scaled as the luminance (its 99th percentile to 1), clipped, sRGB.
+  cv::Mat hdr(10, 20, CV_32FC3, cv::Scalar::all(2.0));
+  hdr.at<cv::Vec3f>(0, 0) = cv::Vec3f(1, 1, 1);    // half: sRGB(0.5) -> 188
+  hdr.at<cv::Vec3f>(0, 1) = cv::Vec3f(0, 1, 4);    // B 0, G half, R clipped
+  hdr.at<cv::Vec3f>(0, 2) = cv::Vec3f(-1, 0, 0);   // negative: black
+  const Panorama h = Panorama::fromImage(hdr);
+  ASSERT_TRUE(h.hasColour());
+  EXPECT_EQ(h.colour().at<cv::Vec3b>(5, 5), cv::Vec3b(255, 255, 255));
+  EXPECT_EQ(h.colour().at<cv::Vec3b>(0, 0), cv::Vec3b(188, 188, 188));
+  EXPECT_EQ(h.grey().at<uint8_t>(0, 0), 188);  // grey pixels: the colour's grey exactly
+  EXPECT_EQ(h.colour().at<cv::Vec3b>(0, 1), cv::Vec3b(0, 188, 255));
+  EXPECT_EQ(h.colour().at<cv::Vec3b>(0, 2), cv::Vec3b(0, 0, 0));
 }
 
 TEST(Panorama, LoadsPngAndJpeg) {
@@ -555,6 +592,60 @@ TEST(PanoramaCamera, ConcurrentCamerasBuildThePyramidOnce) {
   for (const cv::Mat& r : results) EXPECT_EQ(cv::norm(r, reference.render(R), cv::NORM_INF), 0);
 }
 
+// Three periodic textures as B, G, R: a colourful panorama whose grey is their BGR2GRAY.
+cv::Mat periodicColourTexture(int height) {
+  cv::Mat bgr;
+  cv::merge(std::vector<cv::Mat>{periodicTexture(height, 11), periodicTexture(height, 12),
+                                 periodicTexture(height, 13)},
+            bgr);
+  return bgr;
+}
+
+// The colour view is the grey view in colour: the grey is bit for bit render()'s, and the
+// colour's grey is within rounding of it at every level (full resolution and a thumbnail).
+TEST(PanoramaCamera, ColourRenderIsTheGreyRenderInColour) {
+  const auto panorama = share(Panorama::fromImage(periodicColourTexture(256)));
+  for (const CameraIntrinsics& k :
+       {CameraIntrinsics::fromFov(160, 120, 40.0), CameraIntrinsics::fromFov(40, 30, 90.0)}) {
+    const PanoramaCamera camera(panorama, k);
+    for (const Mat3& R : {fromEuler(0, 0, 0), fromEuler(10, -20, 135), fromEuler(-5, 60, -179)}) {
+      cv::Mat grey, colour;
+      camera.renderWithColour(R, grey, colour);
+      ASSERT_EQ(colour.type(), CV_8UC3);
+      ASSERT_EQ(colour.size(), cv::Size(k.width, k.height));
+      EXPECT_EQ(cv::norm(grey, camera.render(R), cv::NORM_INF), 0) << camera.pyramidLevel();
+      cv::Mat colourGrey;
+      cv::cvtColor(colour, colourGrey, cv::COLOR_BGR2GRAY);
+      EXPECT_LE(cv::norm(colourGrey, grey, cv::NORM_INF), 2) << camera.pyramidLevel();
+      // And it has colour: the channels differ.
+      std::vector<cv::Mat> c;
+      cv::split(colour, c);
+      EXPECT_GT(cv::norm(c[0], c[2], cv::NORM_L1) / static_cast<double>(grey.total()), 5);
+    }
+  }
+  // A grey panorama has no colour view.
+  const PanoramaCamera grey(share(Panorama::fromImage(periodicTexture(64, 3))),
+                            CameraIntrinsics::fromFov(32, 24, 60.0));
+  cv::Mat g, colour(3, 3, CV_8UC3);
+  grey.renderWithColour(Mat3::Identity(), g, colour);
+  EXPECT_TRUE(colour.empty());
+  EXPECT_EQ(cv::norm(g, grey.render(Mat3::Identity()), cv::NORM_INF), 0);
+}
+
+TEST(PanoramaCamera, PureColourPanoramaRendersThatColour) {
+  const auto panorama = share(Panorama::fromImage(cv::Mat(64, 128, CV_8UC3, cv::Scalar(30, 160, 220))));
+  const PanoramaCamera camera(panorama, CameraIntrinsics::fromFov(64, 48, 70.0));
+  cv::Mat grey, colour;
+  camera.renderWithColour(fromEuler(3, 40, 77), grey, colour);
+  std::vector<cv::Mat> c;
+  cv::split(colour, c);
+  EXPECT_EQ(cv::countNonZero(c[0] != 30), 0);
+  EXPECT_EQ(cv::countNonZero(c[1] != 160), 0);
+  EXPECT_EQ(cv::countNonZero(c[2] != 220), 0);
+  // 0.114 * 30 + 0.587 * 160 + 0.299 * 220 = 163.1
+  EXPECT_EQ(cv::countNonZero(grey != 163), 0);
+}
+
 TEST(RealPanorama, CityLoadsAsSensibleGrey) {
   const Panorama city = Panorama::load(kCityPath);
   EXPECT_EQ(city.width(), 1024);
@@ -593,6 +684,32 @@ TEST(RealPanorama, CityRendersARealView) {
       texturedTiles += s[0] > 5;
     }
   EXPECT_GE(texturedTiles, 24);  // of 48
+}
+
+// The real panoramas' colour (tone-mapped per channel) against their grey (tone-mapped
+// luminance): the two encodings differ where colours are saturated (the sunset's sky), little
+// elsewhere.
+TEST(RealPanorama, ColourViewsLookLikeTheirGreyViews) {
+  for (const char* name : {"city", "courtyard", "sunset"}) {
+    const std::string path = std::string(VANTAGE_DATA_DIR) + "/" + name + ".exr";
+    const PanoramaCamera camera(share(Panorama::load(path)), CameraIntrinsics::paperCamera());
+    ASSERT_TRUE(camera.panorama().hasColour()) << name;
+    double worstMean = 0, worstWithin2 = 1;
+    for (const double azimuthDeg : {-150.0, -90.0, -30.0, 30.0, 90.0, 150.0}) {
+      cv::Mat grey, colour, colourGrey, diff;
+      camera.renderWithColour(fromEuler(0, 5, azimuthDeg), grey, colour);
+      cv::cvtColor(colour, colourGrey, cv::COLOR_BGR2GRAY);
+      cv::absdiff(colourGrey, grey, diff);
+      worstMean = std::max(worstMean, cv::mean(diff)[0]);
+      worstWithin2 = std::min(
+          worstWithin2, cv::countNonZero(diff <= 2) / static_cast<double>(diff.total()));
+    }
+    std::printf("%s: colour's grey against the grey over 6 views: mean |diff| <= %.2f, >= %.1f%% "
+                "within 2 levels\n",
+                name, worstMean, 100 * worstWithin2);
+    EXPECT_LT(worstMean, 4.0) << name;  // city 0.27, courtyard 1.62, sunset 2.94
+    EXPECT_GT(worstWithin2, 0.6) << name;
+  }
 }
 
 }  // namespace

@@ -275,6 +275,66 @@ TEST(Simulator, DoesNotOverwriteAFrameTheCallerKeeps) {
   EXPECT_NE(step.image.data, kept.data);
 }
 
+// Colour costs nothing when off and changes nothing in the grey frame when on: with noise,
+// exposure drift and occluders, frame for frame the same grey pixels; the colour view gets
+// the same effects (its grey stays near the grey frame, its noise the same per channel).
+TEST(Simulator, ColourOnLeavesTheGreyFrameAsItIs) {
+  SimulatorOptions o = shortRun(6.0);
+  o.camera = smallCamera();
+  o.imageNoiseSigma = 3.0;
+  o.exposureDriftPercent = 20;
+  o.exposurePeriodSec = 2.0;
+  o.occluders = true;
+  o.occluderIntervalSec = 1.0;
+  Simulator grey(o);
+  o.renderColour = true;
+  Simulator colour(o);
+  EXPECT_FALSE(grey.recordingMeta(FrameStorage::kPngSequence).colourFrames);
+  EXPECT_TRUE(colour.recordingMeta(FrameStorage::kPngSequence).colourFrames);
+  SourceStep a, b;
+  int frames = 0;
+  double worstMeanDiff = 0;
+  while (grey.next(a)) {
+    ASSERT_TRUE(colour.next(b));
+    ASSERT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0) << a.frameIndex;
+    EXPECT_TRUE(a.colour.empty());
+    ASSERT_EQ(b.colour.type(), CV_8UC3);
+    ASSERT_EQ(b.colour.size(), b.image.size());
+    cv::Mat colourGrey, diff;
+    cv::cvtColor(b.colour, colourGrey, cv::COLOR_BGR2GRAY);
+    cv::absdiff(colourGrey, b.image, diff);
+    worstMeanDiff = std::max(worstMeanDiff, cv::mean(diff)[0]);
+    ++frames;
+  }
+  EXPECT_EQ(frames, 180);
+  EXPECT_LT(worstMeanDiff, 4.0);
+
+  // The noise: the same on each channel, as on the grey frame (a clean run against it).
+  o = shortRun(0.2);
+  o.camera = smallCamera();
+  o.renderColour = true;
+  o.imageNoiseSigma = 3.0;
+  Simulator noisy(o);
+  o.imageNoiseSigma = 0;
+  Simulator clean(o);
+  ASSERT_TRUE(noisy.next(a));
+  ASSERT_TRUE(clean.next(b));
+  cv::Mat greyNoise, mask;
+  cv::subtract(a.image, b.image, greyNoise, cv::noArray(), CV_16S);
+  std::vector<cv::Mat> n, c;
+  cv::split(a.colour, n);
+  cv::split(b.colour, c);
+  for (int k = 0; k < 3; ++k) {
+    cv::Mat channelNoise;
+    cv::subtract(n[k], c[k], channelNoise, cv::noArray(), CV_16S);
+    cv::inRange(c[k], 20, 235, mask);  // away from clipping
+    cv::Mat greyInRange;
+    cv::inRange(b.image, 21, 234, greyInRange);
+    cv::bitwise_and(mask, greyInRange, mask);
+    EXPECT_EQ(cv::norm(channelNoise, greyNoise, cv::NORM_INF, mask), 0) << k;
+  }
+}
+
 TEST(Simulator, MetaCarriesTheTruth) {
   SimulatorOptions o = shortRun(1.0);
   o.camera = smallCamera();
