@@ -116,6 +116,15 @@ Simulator::Simulator(const SimulatorOptions& options)
       for (int c = 0; c < noiseTile_.cols; ++c)
         row[c] = cv::saturate_cast<int16_t>(std::lround(tile.normal(options_.imageNoiseSigma)));
     }
+    if (options_.renderColour) {
+      cv::Mat up, down;
+      cv::max(noiseTile_, 0, up);
+      cv::max(-noiseTile_, 0, down);
+      up.convertTo(up, CV_8U);  // |noise| > 255 saturates: as adding it would
+      down.convertTo(down, CV_8U);
+      cv::merge(std::vector<cv::Mat>(3, up), noiseUpColour_);
+      cv::merge(std::vector<cv::Mat>(3, down), noiseDownColour_);
+    }
   }
 
   SimRandom exposure(deriveSeed(options_.seed, kExposureStream));
@@ -236,18 +245,13 @@ void Simulator::drawOccluders(double tS, const Mat3& R_VW, cv::Mat& image) const
 }
 
 void Simulator::addNoise(cv::Mat& image, int x0, int y0) const {
-  const cv::Mat window = noiseTile_(cv::Rect(x0, y0, image.cols, image.rows));
+  const cv::Rect window(x0, y0, image.cols, image.rows);
   if (image.channels() == 1) {
-    cv::add(image, window, image, cv::noArray(), CV_8U);
+    cv::add(image, noiseTile_(window), image, cv::noArray(), CV_8U);
     return;
   }
-  const int channels = image.channels();
-  for (int r = 0; r < image.rows; ++r) {
-    const int16_t* n = window.ptr<int16_t>(r);
-    uint8_t* p = image.ptr<uint8_t>(r);
-    for (int c = 0; c < image.cols; ++c)
-      for (int k = 0; k < channels; ++k, ++p) *p = cv::saturate_cast<uint8_t>(*p + n[c]);
-  }
+  cv::add(image, noiseUpColour_(window), image);
+  cv::subtract(image, noiseDownColour_(window), image);
 }
 
 bool Simulator::next(SourceStep& step) {

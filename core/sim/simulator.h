@@ -125,6 +125,10 @@ class Simulator : public Source {
   double gainPhaseRad_[3] = {0, 0, 0};
   double gainOmegaRadPerS_[3] = {0, 0, 0};
   cv::Mat noiseTile_;  // CV_16SC1, twice the image size; each frame adds a random window
+  // The same on three channels when rendering colour, split into its positive and negative
+  // parts (CV_8UC3): adding one and subtracting the other, both saturating, is exactly
+  // saturate(pixel + noise) (one of the two is 0), at SIMD speed.
+  cv::Mat noiseUpColour_, noiseDownColour_;
   SimRandom noiseOffsets_;
 
   double lastRenderMs_ = 0.0;
