@@ -23,6 +23,11 @@
 //   view PNG DIR READY     the screenshot shows DIR's simulator view at the hold (its first
 //                          frame) where READY ("frame x y scale" of --ready-file) puts the
 //                          image: grey-level correlation above 0.9
+//   colour PNG DIR READY on|off  the screenshot's camera image (where READY puts DIR's
+//                          camera image) has colour (on: the median spread between the
+//                          channels of its pixels at least 2 levels, a quarter of them 4 or
+//                          more; the demo's city is 4 and 6) or none (off: the median 0,
+//                          three quarters at most 1; the overlay's lines are a few pixels)
 //   sitepanel DIR HFOV MODEL PNG READY  what the Site panel saved: DIR's site is the demo's
 //                          with a HFOV deg camera (the demo's vertical one), its project draws
 //                          the demo's model and MODEL; PNG shows the view through the new
@@ -495,6 +500,36 @@ int view(const std::string& png, const std::string& dir, const std::string& read
   return 0;
 }
 
+int colour(const std::string& png, const std::string& dir, const std::string& readyPath,
+           const std::string& expected) {
+  if (expected != "on" && expected != "off") return fail("expected on or off, got " + expected);
+  const cv::Mat shot = cv::imread(png, cv::IMREAD_COLOR);
+  if (shot.empty()) return fail("cannot read " + png);
+  std::ifstream ready(readyPath);
+  double frame = 0, x0 = 0, y0 = 0, scale = 0;
+  if (!(ready >> frame >> x0 >> y0 >> scale) || scale <= 0) return fail("cannot read " + readyPath);
+  const CameraIntrinsics camera = projectSimulator(dir, 1.0).camera();
+  // The spread max - min of the channels at image pixels where the view draws them.
+  std::vector<int> spreads;
+  for (int v = 0; v < camera.height; v += 4)
+    for (int u = 0; u < camera.width; u += 4) {
+      const int sx = static_cast<int>(x0 + (u + 0.5) * scale),
+                sy = static_cast<int>(y0 + (v + 0.5) * scale);
+      if (sx < 0 || sy < 0 || sx >= shot.cols || sy >= shot.rows) continue;
+      const cv::Vec3b p = shot.at<cv::Vec3b>(sy, sx);
+      spreads.push_back(std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}));
+    }
+  if (spreads.size() < 1000) return fail("the image lies outside the screenshot");
+  std::sort(spreads.begin(), spreads.end());
+  const int median = spreads[spreads.size() / 2];
+  const int p75 = spreads[spreads.size() * 3 / 4];
+  std::printf("%s: the camera image's %zu samples: channel spread median %d, 75th percentile %d\n",
+              png.c_str(), spreads.size(), median, p75);
+  if (expected == "on" && (median < 2 || p75 < 4)) return fail("the camera image has no colour");
+  if (expected == "off" && (median > 0 || p75 > 1)) return fail("the camera image is not grey");
+  return 0;
+}
+
 // What the Site panel test saved: the demo's site with a camera of HFOV deg (its height's
 // field of view as the demo's), the project with the demo's model and MODEL added; and the
 // screenshot PNG shows the simulator's view through the new camera, much better than
@@ -557,6 +592,7 @@ int main(int argc, char** argv) {
     if (cmd == "newspot" && argc == 6)
       return newSpot(argv[2], argv[3], std::stod(argv[4]), argv[5]);
     if (cmd == "view" && argc == 5) return view(argv[2], argv[3], argv[4]);
+    if (cmd == "colour" && argc == 6) return colour(argv[2], argv[3], argv[4], argv[5]);
     if (cmd == "sitepanel" && argc == 7)
       return sitePanel(argv[2], std::stod(argv[3]), argv[4], argv[5], argv[6]);
     std::fprintf(stderr, "usage: %s prepare DIR | verify DIR THETA_SV | screenshot PNG\n", argv[0]);
