@@ -105,6 +105,39 @@ TEST(LiveSource, AVideoFileWithASensorStreamGivesGreyFramesAndSamples) {
   EXPECT_EQ(end.lastSensorProblem, "");
 }
 
+// A colour camera (here a colour video file): the grey frame for matching, and its colour
+// kept beside it for the tool's view.
+TEST(LiveSource, AColourCameraKeepsItsColourBesideTheGreyFrame) {
+  TempDir tmp;
+  const std::string video = (tmp / "colour.avi").string();
+  const cv::Scalar orange(30, 140, 230);  // BGR
+  {
+    cv::VideoWriter writer(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
+                           cv::Size(64, 48), true);
+    ASSERT_TRUE(writer.isOpened());
+    for (int i = 0; i < 3; ++i) writer.write(cv::Mat(48, 64, CV_8UC3, orange));
+  }
+  LiveSourceOptions options;
+  options.camera = video;
+  options.udpPort = 0;
+  options.intrinsics = CameraIntrinsics::fromFov(64, 48, 60.0);
+  std::unique_ptr<Source> source = openLiveSource(options);
+  SourceStep step;
+  int frames = 0;
+  while (source->next(step)) {
+    ASSERT_EQ(step.image.type(), CV_8UC1);
+    ASSERT_EQ(step.colour.type(), CV_8UC3);
+    ASSERT_EQ(step.colour.size(), step.image.size());
+    const cv::Scalar mean = cv::mean(step.colour);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(mean[k], orange[k], 6.0) << k;  // MJPG's loss
+    cv::Mat grey;
+    cv::cvtColor(step.colour, grey, cv::COLOR_BGR2GRAY);
+    EXPECT_EQ(cv::norm(grey, step.image, cv::NORM_INF), 0);  // the grey is the colour's
+    ++frames;
+  }
+  EXPECT_EQ(frames, 3);
+}
+
 TEST(LiveSource, AFrameOfTheWrongSizeNamesBothSizes) {
   TempDir tmp;
   const std::string video = (tmp / "small.avi").string();
