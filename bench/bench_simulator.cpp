@@ -41,10 +41,9 @@ void simulatorStep(benchmark::State& state, bool colour) {
 // The render alone (PanoramaCamera), grey against grey + colour, at a fixed view.
 void panoramaRender(benchmark::State& state, bool colour) {
   try {
-    const PanoramaCamera camera(
-        std::make_shared<const Panorama>(
-            Panorama::load(std::string(VANTAGE_DATA_DIR) + "/city.exr")),
-        CameraIntrinsics::paperCamera());
+    const PanoramaCamera camera(std::make_shared<const Panorama>(
+                                    Panorama::load(std::string(VANTAGE_DATA_DIR) + "/city.exr")),
+                                CameraIntrinsics::paperCamera());
     const Mat3 R_VW = fromEuler(2, 5, 30);
     cv::Mat grey, bgr;
     camera.renderWithColour(R_VW, grey, bgr);  // builds the colour pyramid outside the timing

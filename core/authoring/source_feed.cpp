@@ -60,8 +60,7 @@ void SourceFeed::start(const Site& site) {
   }
   runner_ = std::make_unique<SourceRunner>(
       [settings = settings_, basePath = basePath_, site, headPose, cache = panoramas_,
-       truth = truth_, warnings = warnings_,
-       allowed = options_.allowedCameraPipeline,
+       truth = truth_, warnings = warnings_, allowed = options_.allowedCameraPipeline,
        colour = options_.colour]() mutable -> std::unique_ptr<Source> {
         if (settings.kind != SourceKind::kSimulator) {
           // Only the operator's opt-in opens a pipeline; the project's own flag is never set.

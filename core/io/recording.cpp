@@ -980,12 +980,12 @@ Recording Recording::open(const std::string& dir, const RecordingOpenOptions& op
     }
     if (odd > 0 && !colourRecording)
       rec.warnings_.push_back(std::to_string(odd) + " of " + std::to_string(present) +
-                              " frames are colour images in a grey recording (first: " +
-                              firstOdd + "); they are read converted to grey");
+                              " frames are colour images in a grey recording (first: " + firstOdd +
+                              "); they are read converted to grey");
     if (odd > 0 && colourRecording)
       rec.warnings_.push_back(std::to_string(odd) + " of " + std::to_string(present) +
-                              " frames are grey images in a colour recording (first: " +
-                              firstOdd + "); they have no colour to show");
+                              " frames are grey images in a colour recording (first: " + firstOdd +
+                              "); they have no colour to show");
     if (!partial) {
       if (present < rows)
         fail(pngRelPath(present), "missing (frames.csv lists " + std::to_string(rows) + " frames)");

@@ -160,10 +160,10 @@ class FrameReader {
 std::optional<TruthSample> interpolateTruth(const std::vector<TruthSample>& truth, int64_t tNs);
 
 // Replays a recording as a Source (frames in order, sensor samples between frames, truth
-// interpolated at frame times when the recording has it; colour in a colour recording). Step i holds the sensor samples
-// with t in (t_{i-1}, t_i], step 0 all samples with t <= t_0; samples after the last frame
-// are not replayed. The source keeps its own copy of the recording (the overload taking an
-// rvalue moves it in).
+// interpolated at frame times when the recording has it; colour in a colour recording). Step i
+// holds the sensor samples with t in (t_{i-1}, t_i], step 0 all samples with t <= t_0; samples
+// after the last frame are not replayed. The source keeps its own copy of the recording (the
+// overload taking an rvalue moves it in).
 std::unique_ptr<Source> makeRecordingSource(const Recording& recording);
 std::unique_ptr<Source> makeRecordingSource(Recording&& recording);
 

@@ -27,7 +27,7 @@ struct TruthSample {
 struct SourceStep {
   int64_t frameIndex = 0;
   int64_t frameTNs = 0;
-  cv::Mat image;                     // CV_8UC1, the source camera's size: what matching uses
+  cv::Mat image;  // CV_8UC1, the source camera's size: what matching uses
   // CV_8UC3 BGR of the same size when the source has colour (for people to look at), else
   // empty. image is the same whether or not colour is given.
   cv::Mat colour;

@@ -188,6 +188,28 @@ TEST_F(VantageSim, WritesAviFrames) {
   EXPECT_EQ(frame.type(), CV_8UC1);
 }
 
+// --colour: colour PNG frames. Their grey reading is the colour's BGR2GRAY, as a colour
+// camera's: within a few grey levels of the grey run's frames (city: at most 2).
+TEST_F(VantageSim, ColourWritesColourFramesWithTheSameGrey) {
+  const std::string common = "--panorama " + kCity + " --seconds 0.2 --quiet --out ";
+  ASSERT_EQ(runSim(common + path("grey")).exitCode, 0);
+  const Result r = runSim(common + path("colour") + " --colour");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const Recording grey = Recording::open(path("grey"));
+  const Recording colour = Recording::open(path("colour"));
+  EXPECT_FALSE(grey.meta().colourFrames);
+  EXPECT_TRUE(colour.meta().colourFrames);
+  ASSERT_EQ(colour.frameCount(), grey.frameCount());
+  for (int64_t i = 0; i < colour.frameCount(); ++i) {
+    cv::Mat bgr;
+    const cv::Mat g = colour.readFrame(i, &bgr);
+    EXPECT_LE(cv::norm(g, grey.readFrame(i), cv::NORM_INF), 3) << i;
+    EXPECT_LT(cv::norm(g, grey.readFrame(i), cv::NORM_L1) / static_cast<double>(g.total()), 0.5)
+        << i;
+    EXPECT_EQ(bgr.type(), CV_8UC3) << i;
+  }
+}
+
 TEST_F(VantageSim, BenchPrintsTheSpeedWithoutWriting) {
   const Result r = runSim("--panorama " + kCity + " --bench --seconds 1 --quiet");
   ASSERT_EQ(r.exitCode, 0) << r.output;

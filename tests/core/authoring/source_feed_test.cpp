@@ -56,8 +56,8 @@ TEST(SourceFeed, TheToolsSimulatorGivesTheViewColour) {
   EXPECT_EQ(feed.frameForView(false).data, feed.frameImage().data);
 
   // The grey frame is the simulator's without colour, bit for bit.
-  SimulatorOptions so = simulatorOptionsFor(s.files().project().source.simulator,
-                                            s.files().projectPath(), s.site());
+  SimulatorOptions so =
+      simulatorOptionsFor(s.files().project().source.simulator, s.files().projectPath(), s.site());
   Simulator plain(so);
   ASSERT_TRUE(plain.seek(feed.frameIndex()));
   SourceStep step;

@@ -347,8 +347,7 @@ TEST(Recording, ColourRecordingReadsBackAsColourAndGrey) {
         EXPECT_EQ(cv::norm(step.colour, colourFrame(i), cv::NORM_INF), 0) << i;
         EXPECT_EQ(cv::norm(step.image, grey, cv::NORM_INF), 0) << i;
       } else {
-        EXPECT_LT(cv::norm(step.colour, colourFrame(i), cv::NORM_L1) / step.colour.total() / 3,
-                  6.0)
+        EXPECT_LT(cv::norm(step.colour, colourFrame(i), cv::NORM_L1) / step.colour.total() / 3, 6.0)
             << i;
         EXPECT_LT(cv::norm(step.image, grey, cv::NORM_L1) / step.image.total(), 4.0) << i;
       }
@@ -751,9 +750,9 @@ TEST_F(RecordingBadInput, GreyFramesInAColourRecordingAreWarnedAbout) {
     if (i != 4) cv::imwrite(file("frames/00000" + std::to_string(i) + ".png").string(), colour);
   }
   const Recording rec = Recording::open(dir().string());
-  EXPECT_THAT(rec.warnings(), ::testing::ElementsAre(
-                                  "1 of 6 frames are grey images in a colour recording (first: "
-                                  "frames/000004.png); they have no colour to show"));
+  EXPECT_THAT(rec.warnings(),
+              ::testing::ElementsAre("1 of 6 frames are grey images in a colour recording (first: "
+                                     "frames/000004.png); they have no colour to show"));
   cv::Mat colour;
   EXPECT_EQ(cv::norm(rec.readFrame(4, &colour), frameImage(4, 64, 48), cv::NORM_INF), 0);
   EXPECT_TRUE(colour.empty());

@@ -254,7 +254,8 @@ TEST(Panorama, KeepsTheColourOfAColourImage) {
   cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
   EXPECT_EQ(cv::norm(p.grey(), grey, cv::NORM_INF), 0);
   EXPECT_NE(p.colour().data, bgr.data);  // its own copy
-  const Panorama wide = Panorama::fromImage(cv::Mat(4, 8, CV_16UC3, cv::Scalar(30, 160, 220) * 257));
+  const Panorama wide =
+      Panorama::fromImage(cv::Mat(4, 8, CV_16UC3, cv::Scalar(30, 160, 220) * 257));
   EXPECT_EQ(wide.colour().at<cv::Vec3b>(2, 5), cv::Vec3b(30, 160, 220));
   EXPECT_EQ(Panorama::fromImage(cv::Mat(4, 8, CV_8UC4, cv::Scalar(1, 2, 3, 4)))
                 .colour()
@@ -266,9 +267,9 @@ TEST(Panorama, KeepsTheColourOfAColourImage) {
 
   // HDR: each channel scaled as the luminance (its 99th percentile to 1), clipped, sRGB.
   cv::Mat hdr(10, 20, CV_32FC3, cv::Scalar::all(2.0));
-  hdr.at<cv::Vec3f>(0, 0) = cv::Vec3f(1, 1, 1);    // half: sRGB(0.5) -> 188
-  hdr.at<cv::Vec3f>(0, 1) = cv::Vec3f(0, 1, 4);    // B 0, G half, R clipped
-  hdr.at<cv::Vec3f>(0, 2) = cv::Vec3f(-1, 0, 0);   // negative: black
+  hdr.at<cv::Vec3f>(0, 0) = cv::Vec3f(1, 1, 1);   // half: sRGB(0.5) -> 188
+  hdr.at<cv::Vec3f>(0, 1) = cv::Vec3f(0, 1, 4);   // B 0, G half, R clipped
+  hdr.at<cv::Vec3f>(0, 2) = cv::Vec3f(-1, 0, 0);  // negative: black
   const Panorama h = Panorama::fromImage(hdr);
   ASSERT_TRUE(h.hasColour());
   EXPECT_EQ(h.colour().at<cv::Vec3b>(5, 5), cv::Vec3b(255, 255, 255));
@@ -633,7 +634,8 @@ TEST(PanoramaCamera, ColourRenderIsTheGreyRenderInColour) {
 }
 
 TEST(PanoramaCamera, PureColourPanoramaRendersThatColour) {
-  const auto panorama = share(Panorama::fromImage(cv::Mat(64, 128, CV_8UC3, cv::Scalar(30, 160, 220))));
+  const auto panorama =
+      share(Panorama::fromImage(cv::Mat(64, 128, CV_8UC3, cv::Scalar(30, 160, 220))));
   const PanoramaCamera camera(panorama, CameraIntrinsics::fromFov(64, 48, 70.0));
   cv::Mat grey, colour;
   camera.renderWithColour(fromEuler(3, 40, 77), grey, colour);
@@ -701,12 +703,13 @@ TEST(RealPanorama, ColourViewsLookLikeTheirGreyViews) {
       cv::cvtColor(colour, colourGrey, cv::COLOR_BGR2GRAY);
       cv::absdiff(colourGrey, grey, diff);
       worstMean = std::max(worstMean, cv::mean(diff)[0]);
-      worstWithin2 = std::min(
-          worstWithin2, cv::countNonZero(diff <= 2) / static_cast<double>(diff.total()));
+      worstWithin2 =
+          std::min(worstWithin2, cv::countNonZero(diff <= 2) / static_cast<double>(diff.total()));
     }
-    std::printf("%s: colour's grey against the grey over 6 views: mean |diff| <= %.2f, >= %.1f%% "
-                "within 2 levels\n",
-                name, worstMean, 100 * worstWithin2);
+    std::printf(
+        "%s: colour's grey against the grey over 6 views: mean |diff| <= %.2f, >= %.1f%% "
+        "within 2 levels\n",
+        name, worstMean, 100 * worstWithin2);
     EXPECT_LT(worstMean, 4.0) << name;  // city 0.27, courtyard 1.62, sunset 2.94
     EXPECT_GT(worstWithin2, 0.6) << name;
   }
