@@ -19,6 +19,19 @@ function(vantage_add_test layer name)
   set_tests_properties(${layer}/${name} PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1")
 endfunction()
 
+# vantage_test_optimized(<layer>/<name>...): tests that synthesise their images pixel by pixel
+# in the test itself compile at -O1 in the sanitizer build too, where test code is otherwise
+# -O0 (core/CMakeLists.txt): at -O0 edge_refinement ran past its 1500 s timeout (84-126 s at
+# -O1), great_circle_edge and trace_editor took 148 and 168 s.
+function(vantage_test_optimized)
+  if(VANTAGE_SANITIZE)
+    foreach(test IN LISTS ARGN)
+      string(REPLACE "/" "_" target "test_${test}")
+      target_compile_options(${target} PRIVATE -O1)
+    endforeach()
+  endif()
+endfunction()
+
 # The slowest tests (a minute or more under the sanitizers) get VANTAGE_SLOW_TEST_COST, so
 # that they start first and none is left running alone at the end of `ctest -j 2`. A fresh
 # clone has no timings of its own yet (CTestCostData.txt); once it has, CTest orders by them.

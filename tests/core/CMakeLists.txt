@@ -142,3 +142,7 @@ if(CLANG_FORMAT)
            COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DCLANG_FORMAT=${CLANG_FORMAT}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
 endif()
+
+# Their scenes are drawn pixel by pixel by the tests themselves (tests/CMakeLists.txt).
+vantage_test_optimized(core/calibration/edge_refinement core/vision/great_circle_edge
+                       core/authoring/trace_editor core/sensor/panorama)
