@@ -28,6 +28,14 @@ if(XVFB_RUN AND XDOTOOL)
                    $<TARGET_FILE:vantage_window_check>)
   set_tests_properties(gui/vantage_auto_refine PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
                        TIMEOUT 300 COST ${VANTAGE_SLOW_TEST_COST})
+  # The same on the courtyard, with the bound the issue sets (0.2 deg).
+  add_test(NAME gui/vantage_auto_refine_courtyard
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash
+                   ${CMAKE_CURRENT_SOURCE_DIR}/vantage_auto_refine_test.sh $<TARGET_FILE:vantage>
+                   $<TARGET_FILE:vantage_window_check>)
+  set_tests_properties(gui/vantage_auto_refine_courtyard PROPERTIES
+                       ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1;VANTAGE_AUTO_REFINE_PROJECT=courtyard;VANTAGE_AUTO_REFINE_BOUND_DEG=0.2"
+                       TIMEOUT 300 COST ${VANTAGE_SLOW_TEST_COST})
   # A new viewing spot from the courtyard panorama through the dialog (Ctrl+N), opened.
   add_test(NAME gui/vantage_new_spot
            COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash

@@ -6,7 +6,8 @@
 # then the saved theta_SV must be within the bound measured for the demo model.
 #   vantage_auto_refine_test.sh VANTAGE_EXE CHECK_EXE
 # VANTAGE_KEEP_SCREENSHOT=PNG keeps the screenshot of the result; VANTAGE_AUTO_REFINE_SEED=S
-# runs the simulator's seed S (another sensor mounting) instead of the demo's.
+# runs the simulator's seed S (another sensor mounting) instead of the demo's;
+# VANTAGE_AUTO_REFINE_PROJECT=NAME another ready project of projects/ (courtyard).
 set -euo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/first_frame.sh"
 vantage=$1
@@ -22,7 +23,7 @@ export XDG_STATE_HOME="$work/state"
 # Measured on the demo (docs/calibration.md): errors of 0.01-0.07 deg with views like these.
 bound_deg=${VANTAGE_AUTO_REFINE_BOUND_DEG:-0.12}
 
-"$check" prepare "$work"
+"$check" prepare "$work" 0 "${VANTAGE_AUTO_REFINE_PROJECT:-demo}"
 if [ -n "${VANTAGE_AUTO_REFINE_SEED:-}" ]; then
   sed -i "s/\"seed\": 1,/\"seed\": $VANTAGE_AUTO_REFINE_SEED,/" "$work/project.json"
   grep -q "\"seed\": $VANTAGE_AUTO_REFINE_SEED," "$work/project.json"
@@ -45,8 +46,8 @@ press space  # capture during the 60 s hold
 sleep 0.5
 press h  # the head by hand, from where it is
 sleep 0.3
-# Around the demo's buildings (theta_VW^0 -70): each line turns the head, then pauses 1.2 s
-# so that a still view is kept.
+# Around the buildings in front (the demo's at theta_VW^0 -70, the courtyard's garage at 0):
+# each line turns the head, then pauses 1.2 s so that a still view is kept.
 while read -r moves; do
   for m in $moves; do hold "${m%:*}" "${m#*:}"; done
   sleep 1.2

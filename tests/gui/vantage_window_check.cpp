@@ -1,6 +1,7 @@
 // The Xvfb window test's helper (tests/gui/vantage_window_test.sh):
-//   prepare DIR [HFOV]     writes DIR/project.json + site.json: the demo, sensor tilt error 0,
-//                          a 60 s calibration hold; with HFOV a 640 x 480 camera of HFOV deg
+//   prepare DIR [HFOV [PROJECT]]  writes DIR/project.json + site.json: the demo (or the
+//                          ready project PROJECT of projects/), sensor tilt error 0, a 60 s
+//                          calibration hold; with HFOV > 0 a 640 x 480 camera of HFOV deg
 //   verify DIR THETA_SV    the saved site against the truth of the same simulator (same
 //                          settings and seed: same mounting): phi_SV, psi_SV within 0.1 deg,
 //                          theta_SV as nudged, theta_TW by eq. (11)
@@ -65,15 +66,15 @@ int fail(const std::string& what) {
   return 1;
 }
 
-int prepare(const std::string& dir, double hfovDeg = 0.0) {
-  const std::string demo = std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/project.json";
+int prepare(const std::string& dir, double hfovDeg = 0.0, const std::string& name = "demo") {
+  const std::string folder = std::string(VANTAGE_SOURCE_DIR) + "/projects/" + name;
+  const std::string demo = folder + "/project.json";
   Project project = loadProject(demo);
   for (ProjectModel& m : project.models) m.path = resolveProjectPath(demo, m.path);
   project.source.simulator.panorama = findPanorama(project.source.simulator.panorama, demo);
   project.source.simulator.tiltErrorDeg = 0.0;
   project.source.simulator.holdSec = 60.0;
-  fs::copy_file(std::string(VANTAGE_SOURCE_DIR) + "/projects/demo/site.json", dir + "/site.json",
-                fs::copy_options::overwrite_existing);
+  fs::copy_file(folder + "/site.json", dir + "/site.json", fs::copy_options::overwrite_existing);
   saveProject(project, dir + "/project.json");
   if (hfovDeg > 0) {
     Site site = loadSite(dir + "/site.json");
@@ -545,6 +546,7 @@ int main(int argc, char** argv) {
     const std::string cmd = argc > 1 ? argv[1] : "";
     if (cmd == "prepare" && argc == 3) return prepare(argv[2]);
     if (cmd == "prepare" && argc == 4) return prepare(argv[2], std::stod(argv[3]));
+    if (cmd == "prepare" && argc == 5) return prepare(argv[2], std::stod(argv[3]), argv[4]);
     if (cmd == "verify" && argc == 4) return verify(argv[2], std::stod(argv[3]));
     if (cmd == "refined" && argc == 4) return refined(argv[2], std::stod(argv[3]));
     if (cmd == "screenshot" && argc == 3) return screenshot(argv[2]);

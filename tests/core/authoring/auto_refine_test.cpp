@@ -41,13 +41,14 @@ void stepFrames(AuthoringSession& s, int frames) {
 // The demo with the given seed (its sensor mounting): captured at the hold with theta_SV 0,
 // then the manual head paused half a second at each pose.
 std::unique_ptr<AuthoringSession> lookAround(const TempDir& dir, uint64_t seed,
-                                             const std::vector<Pose>& poses) {
+                                             const std::vector<Pose>& poses,
+                                             const std::string& projectName = "demo") {
   test::useStateDir(dir);
   AuthoringSessionOptions o;
   o.startPaused = true;
   o.recentFilesPath = "";
   auto s = std::make_unique<AuthoringSession>(o);
-  const std::string path = test::copyDemoProject(dir);
+  const std::string path = test::copyReadyProject(dir, projectName);
   Project project = loadProject(path);
   project.source.simulator.seed = seed;
   saveProject(project, path);
@@ -106,6 +107,32 @@ TEST(AutoRefine, FindsThetaSVOnTheDemoFromTheImageEdgesAlone) {
       EXPECT_EQ(s->site().calibration.thetaSVDeg, 0.0);
       s->redo();
       EXPECT_EQ(s->site().calibration.thetaSVDeg, f.calibration.thetaSVDeg);
+    }
+  }
+}
+
+// The courtyard (projects/courtyard): buildings 2 to 20 m away all round the garage, its
+// model traced on courtyard.exr with vantage-trace (models/courtyard.trace.json).
+TEST(AutoRefine, FindsThetaSVOnTheCourtyardFromTheImageEdgesAlone) {
+  for (uint64_t seed : {1u, 3u}) {
+    for (const auto* poses : {&kTilted, &kPitched}) {
+      TempDir dir;
+      const auto s = lookAround(dir, seed, *poses, "courtyard");
+      const int kept = static_cast<int>(s->alignment().views().views().size());
+      const double truth = s->source().simulatorTruth()->thetaSVDeg;
+      ASSERT_TRUE(s->autoRefine().start(CalibrationRefinement::kThetaSV));
+      s->autoRefine().wait();
+      const AutoRefineRun& run = *s->autoRefine().last();
+      const EdgeFit& f = run.fit;
+      std::printf(
+          "courtyard seed %llu, %s: %d views kept; theta_SV %.3f (truth %.3f, error %+.3f) +- "
+          "%.3f deg; score %.2f -> %.2f px\n",
+          static_cast<unsigned long long>(seed), poses == &kTilted ? "tilted" : "pitched", kept,
+          f.calibration.thetaSVDeg, truth, f.calibration.thetaSVDeg - truth, f.thetaSVSigmaDeg,
+          f.scoreBefore.meanPx, f.scoreAfter.meanPx);
+      ASSERT_TRUE(run.applied) << run.message;
+      EXPECT_GE(kept, 8);
+      EXPECT_NEAR(f.calibration.thetaSVDeg, truth, 0.2);
     }
   }
 }

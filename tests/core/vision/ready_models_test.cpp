@@ -1,6 +1,7 @@
-// The demo spot's model (models/portland-rooftop.gltf) sits on the building edges of the
-// panorama it was traced from: drawn at the orientation a view was rendered at, its
-// segments lie on the strongest nearby edges; drawn 1 deg off, they clearly do not.
+// The ready projects' models (models/portland-rooftop.gltf for the demo, models/courtyard.gltf)
+// sit on the building edges of the panoramas they were traced from: drawn at the orientation
+// a view was rendered at, their segments lie on the strongest nearby edges; drawn 1 deg off,
+// they clearly do not.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,8 +13,8 @@
 namespace vantage {
 namespace {
 
-const std::string kModel = std::string(VANTAGE_SOURCE_DIR) + "/models/portland-rooftop.gltf";
-const std::string kCity = std::string(VANTAGE_DATA_DIR) + "/city.exr";
+const std::string kModels = std::string(VANTAGE_SOURCE_DIR) + "/models/";
+const std::string kData = std::string(VANTAGE_DATA_DIR) + "/";
 
 struct Offsets {
   double medianDeg = 0, p90Deg = 0;
@@ -47,32 +48,46 @@ Offsets measure(const Wireframe& model, const PanoramaCamera& renderer, double a
   return out;
 }
 
-TEST(PortlandRooftopModel, SitsOnTheBuildingEdges) {
-  const Wireframe model = loadWireframe(kModel);
-  ASSERT_GE(model.segments.size(), 15u);
-  auto pano = std::make_shared<const Panorama>(Panorama::load(kCity));
+struct Bounds {
+  size_t minSegments;
+  double medianDeg, p90Deg;
+};
+
+// The model drawn at the true pose, 1 deg off in azimuth either way, and 1 deg off in pitch.
+void checkModel(const std::string& model, const std::string& panorama, const Bounds& bounds) {
+  const Wireframe w = loadWireframe(kModels + model);
+  ASSERT_GE(w.segments.size(), bounds.minSegments);
+  auto pano = std::make_shared<const Panorama>(Panorama::load(kData + panorama));
   CameraIntrinsics k = CameraIntrinsics::paperCamera();
   k.distortion.k1 = -0.12;  // a real lens bends the lines; model and view must agree
   const PanoramaCamera renderer(pano, k);
 
-  const Offsets right = measure(model, renderer, 0.0, 0.0);
-  std::printf("true pose: median %.3f deg, p90 %.3f deg, %zu samples\n", right.medianDeg,
-              right.p90Deg, right.samples);
+  const Offsets right = measure(w, renderer, 0.0, 0.0);
+  std::printf("%s, true pose: median %.3f deg, p90 %.3f deg, %zu samples\n", model.c_str(),
+              right.medianDeg, right.p90Deg, right.samples);
   ASSERT_GT(right.samples, 500u);
-  EXPECT_LE(right.medianDeg, 0.2);
-  EXPECT_LE(right.p90Deg, 0.5);
+  EXPECT_LE(right.medianDeg, bounds.medianDeg);
+  EXPECT_LE(right.p90Deg, bounds.p90Deg);
 
   for (double errorDeg : {1.0, -1.0}) {
-    const Offsets wrong = measure(model, renderer, errorDeg, 0.0);
+    const Offsets wrong = measure(w, renderer, errorDeg, 0.0);
     std::printf("azimuth %+.0f deg off: median %.3f deg, p90 %.3f deg\n", errorDeg, wrong.medianDeg,
                 wrong.p90Deg);
     EXPECT_GE(wrong.medianDeg, 0.6);
   }
-  // Most traced edges are vertical corners; a pitch error shows on the roof lines.
-  const Offsets pitched = measure(model, renderer, 0.0, 1.0);
+  // A pitch error shows on the roof lines.
+  const Offsets pitched = measure(w, renderer, 0.0, 1.0);
   std::printf("pitch +1 deg off: median %.3f deg, p90 %.3f deg\n", pitched.medianDeg,
               pitched.p90Deg);
   EXPECT_GE(pitched.p90Deg, 0.6);
+}
+
+TEST(ReadyModels, PortlandRooftopSitsOnTheBuildingEdges) {
+  checkModel("portland-rooftop.gltf", "city.exr", {15, 0.2, 0.5});
+}
+
+TEST(ReadyModels, CourtyardSitsOnTheBuildingEdges) {
+  checkModel("courtyard.gltf", "courtyard.exr", {15, 0.2, 1.0});
 }
 
 }  // namespace
