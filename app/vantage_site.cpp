@@ -13,12 +13,14 @@
 #include <optional>
 #include <sstream>
 
+#include "app/cli_common.h"
 #include "core/authoring/project_file.h"
 #include "core/calibration/calibration_assistant.h"
 #include "core/calibration/calibration_correspondences.h"
 #include "core/calibration/landmark_registration.h"
 #include "core/calibration/sensor_latency.h"
 #include "core/io/recording.h"
+#include "core/replay/replay.h"
 #include "core/sensor/panorama.h"
 #include "core/sensor/sensor_track.h"
 #include "core/site/site_document.h"
@@ -280,6 +282,9 @@ int main(int argc, char** argv) {
   cmdInfo->add_option("site", site, "site file")->required();
   auto* cmdValidate = app.add_subcommand("validate", "check a site file and its models");
   cmdValidate->add_option("site", site, "site file")->required();
+  cmdValidate->add_option("--recording", recording,
+                          "also track the site over this recording and warn about landmarks "
+                          "whose match score drifts (things that move)");
 
   CLI11_PARSE(app, argc, argv);
 
@@ -316,7 +321,22 @@ int main(int argc, char** argv) {
         std::printf("%s: %s\n", terminalSafe(site).c_str(), terminalSafe(p.toString()).c_str());
       if (!problems.empty()) return 1;
       // Valid, but it may track poorly: said, and still valid (exit 0).
-      for (const SiteWarning& w : siteWarnings(loadSite(site)))
+      const Site loaded = loadSite(site);
+      std::vector<SiteWarning> warnings = siteWarnings(loaded);
+      if (!recording.empty()) {
+        // The runtime over the recording, every frame, as vantage-track replays it.
+        const std::unique_ptr<Source> source =
+            makeRecordingSource(openRecordingFor(loaded, recording));
+        cli::Progress progress("vantage-site", source->frameCount(), source->fps());
+        ReplayOptions options;
+        options.onFrame = [&](int64_t done) { progress.update(done); };
+        Replay run(loaded, site, options);  // ReplayError: not calibrated, no enabled landmark
+        run.run(*source, "recording " + recording);
+        for (SiteWarning& w :
+             scoreDriftWarnings(loaded, run.scoreLog(), "the recording " + recording))
+          warnings.push_back(std::move(w));
+      }
+      for (const SiteWarning& w : warnings)
         std::printf("%s: warning: %s\n", terminalSafe(site).c_str(),
                     terminalSafe(w.toString()).c_str());
       std::printf("%s: valid\n", terminalSafe(site).c_str());

@@ -181,6 +181,8 @@ add_library(vantage_core STATIC
   calibration/sensor_latency.h
   replay/check_points.cpp
   replay/check_points.h
+  replay/landmark_score_drift.cpp
+  replay/landmark_score_drift.h
   replay/live_verification.cpp
   replay/live_verification.h
   replay/replay.cpp

@@ -127,8 +127,7 @@ void MainMenu::drawDialogs(AuthoringSession& session, ViewState& view) {
       if (const Status exported = session.files().exportSite(exportPath_)) {
         std::string done = std::string("exported ") + exportPath_ + " (" +
                            std::to_string(session.site().landmarks.size()) + " landmarks)";
-        for (const SiteWarning& w : siteWarnings(session.site()))
-          done += "\nwarning: " + w.toString();
+        for (const SiteWarning& w : session.exportWarnings()) done += "\nwarning: " + w.toString();
         session.messages().report(done);
         ImGui::CloseCurrentPopup();
       } else {

@@ -1,5 +1,6 @@
 #include "core/authoring/authoring_session.h"
 
+#include "core/site/site_warnings.h"
 #include "core/util/message_text.h"
 
 namespace vantage {
@@ -166,6 +167,12 @@ Result<SpotFiles> AuthoringSession::createSpot(const NewSpot& spot, bool replace
   Result<SpotFiles> written = writeNewSpot(spot, replaceExisting);
   if (written) guard_.requestOpen(written->projectPath);
   return written;
+}
+
+std::vector<SiteWarning> AuthoringSession::exportWarnings() const {
+  std::vector<SiteWarning> out = siteWarnings(site());
+  for (SiteWarning& w : verification().scoreWarnings()) out.push_back(std::move(w));
+  return out;
 }
 
 void AuthoringSession::restoreRecovery() {

@@ -28,6 +28,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/authoring/action_result.h"
 #include "core/authoring/alignment_score.h"
@@ -104,6 +105,9 @@ class AuthoringSession {
   // File > New viewing spot: writes the spot's project and site (writeNewSpot) and opens
   // the project, after asking about unsaved work when there is some.
   Result<SpotFiles> createSpot(const NewSpot& spot, bool replaceExisting);
+  // What export says of the open site besides writing it: the site's own warnings
+  // (siteWarnings) and, after a verification run, its landmarks on things that move.
+  std::vector<SiteWarning> exportWarnings() const;
 
   // --- the parts of the open site; isOpen() only
   DocumentFiles& files() { return part(&Parts::files); }

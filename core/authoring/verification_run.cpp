@@ -13,6 +13,7 @@ VerificationRun::~VerificationRun() = default;
 
 Status VerificationRun::start() {
   live_.reset();
+  stoppedScores_.clear();
   const Site& site = document_.site();
   if (!site.calibrationInfo.calibrated) return Failure{"calibrate first"};
   const bool any = std::any_of(site.landmarks.begin(), site.landmarks.end(),
@@ -23,7 +24,18 @@ Status VerificationRun::start() {
   return Done{};
 }
 
-void VerificationRun::stop() { live_.reset(); }
+void VerificationRun::stop() {
+  if (live_) stoppedScores_ = live_->scoreLog();
+  live_.reset();
+}
+
+const LandmarkScoreLog& VerificationRun::scoreLog() const {
+  return live_ ? live_->scoreLog() : stoppedScores_;
+}
+
+std::vector<SiteWarning> VerificationRun::scoreWarnings() const {
+  return scoreDriftWarnings(document_.site(), scoreLog(), "this verification run");
+}
 
 const LiveVerification& VerificationRun::live() const {
   assert(live_);

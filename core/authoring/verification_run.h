@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "core/authoring/action_result.h"
 #include "core/authoring/source_feed.h"
@@ -29,6 +30,10 @@ class VerificationRun {
   // Adds an azimuth offset to the correction (the matches then pull it back); no-op when
   // not running.
   void injectDrift(double azimuthDeg);
+  // The landmarks' match scores of the run (the one running, else the last one stopped) and
+  // the warnings they give about landmarks on things that move; empty before a first run.
+  const LandmarkScoreLog& scoreLog() const;
+  std::vector<SiteWarning> scoreWarnings() const;
   // The corrected orientation at the shown frame while running.
   std::optional<Mat3> correctedR_VW() const;
   // A residual in image px as an angle in degrees (the angle of one px at the image centre).
@@ -44,6 +49,7 @@ class VerificationRun {
   const SiteDocument& document_;
   const SourceFeed& feed_;
   std::unique_ptr<LiveVerification> live_;
+  LandmarkScoreLog stoppedScores_;  // the last run's, once stopped
 };
 
 }  // namespace vantage

@@ -42,6 +42,7 @@ void LiveVerification::addFrame(int64_t tNs, const cv::Mat& image,
 void LiveVerification::poll() {
   std::optional<FrameResult> r = compensator_->takeResult();
   if (!r) return;
+  scoreLog_.add(*r);
   std::optional<Mat3> sensorR_VW, trueR_VW;
   const auto f = std::find_if(frames_.begin(), frames_.end(),
                               [&](const HandedIn& h) { return h.tNs == r->tNs; });

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/replay/check_points.h"
+#include "core/replay/landmark_score_drift.h"
 #include "core/runtime/drift_compensator.h"
 #include "core/runtime/registration_error.h"
 #include "core/site/site.h"
@@ -52,6 +53,8 @@ class LiveVerification {
   const std::optional<FrameResult>& lastResult() const { return last_; }
   const std::deque<VerificationSample>& history() const { return history_; }
   CompensatorStats stats() const;
+  // Every landmark's match scores so far (core/replay/landmark_score_drift.h).
+  const LandmarkScoreLog& scoreLog() const { return scoreLog_; }
   int landmarkCount() const { return landmarks_; }
   // The matcher settings it tracks with (the site's when it started).
   const CompensatorOptions& options() const { return options_; }
@@ -72,6 +75,7 @@ class LiveVerification {
   std::deque<HandedIn> frames_;  // the recent frames handed in, for their records
   std::optional<FrameResult> last_;
   std::deque<VerificationSample> history_;
+  LandmarkScoreLog scoreLog_;
 };
 
 }  // namespace vantage

@@ -81,6 +81,7 @@ void Replay::run(Source& source, const std::string& sourceName) {
   DriftCompensator compensator(site_.camera, site_.calibration, landmarks_, compensatorOptions_,
                                /*dropFramesWhenBusy=*/false);
   records_.clear();
+  scoreLog_.clear();
   if (source.frameCount() > 0) records_.reserve(static_cast<size_t>(source.frameCount()));
   summary_ = {};
 
@@ -95,9 +96,10 @@ void Replay::run(Source& source, const std::string& sourceName) {
   auto finish = [&](const InFlight& f) {
     compensator.flush();
     // The sensor samples in are those up to the frame's, as the matcher had them.
-    ReplayFrame r =
-        recordFrame(checkPoints, f.tNs, compensator.takeResult(), compensator.correction(),
-                    compensator.sensorOrientation(f.tNs), f.trueR_VW);
+    const std::optional<FrameResult> result = compensator.takeResult();
+    if (result) scoreLog_.add(*result);
+    ReplayFrame r = recordFrame(checkPoints, f.tNs, result, compensator.correction(),
+                                compensator.sensorOrientation(f.tNs), f.trueR_VW);
     r.frameIndex = f.frameIndex;
     records_.push_back(r);
     if (options_.onFrame) options_.onFrame(static_cast<int64_t>(records_.size()));

@@ -14,6 +14,7 @@
 
 #include "core/math/error_stats.h"
 #include "core/replay/check_points.h"
+#include "core/replay/landmark_score_drift.h"
 #include "core/replay/replay_frame.h"
 #include "core/runtime/registration_error.h"
 #include "core/sensor/source.h"
@@ -81,6 +82,8 @@ class Replay {
   int enabledLandmarks() const { return static_cast<int>(landmarks_.size()); }
   const std::vector<ReplayFrame>& records() const { return records_; }
   const ReplaySummary& summary() const { return summary_; }
+  // Every landmark's match scores over the run, for scoreDriftWarnings.
+  const LandmarkScoreLog& scoreLog() const { return scoreLog_; }
 
  private:
   Site site_;
@@ -90,6 +93,7 @@ class Replay {
   std::vector<Landmark> landmarks_;  // the enabled ones
   std::vector<ReplayFrame> records_;
   ReplaySummary summary_;
+  LandmarkScoreLog scoreLog_;
 };
 
 // The outputs (columns and keys in docs/vantage-track.md).

@@ -17,11 +17,11 @@ std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, do
   return buf;
 }
 
-std::string nameOf(const Landmark& lm) {
+}  // namespace
+
+std::string landmarkName(const Landmark& lm) {
   return "landmark " + std::to_string(lm.id) + (lm.label.empty() ? "" : " " + quote(lm.label));
 }
-
-}  // namespace
 
 std::vector<SiteWarning> siteWarnings(const Site& site) {
   std::vector<SiteWarning> out;
@@ -32,22 +32,24 @@ std::vector<SiteWarning> siteWarnings(const Site& site) {
     azimuths.push_back(directionAzimuthDeg(lm.directionC0));
     const std::string at = "/landmarks/" + std::to_string(i);
     if (lm.quality.weakTexture)
-      out.push_back({at, nameOf(lm) + format(": weak texture (%.1f, below %.0f): mostly noise, "
-                                             "haze or sky, its matches will be noisy",
-                                             lm.quality.texture, kWeakTextureBelow)});
+      out.push_back(
+          {at, landmarkName(lm) + format(": weak texture (%.1f, below %.0f): mostly noise, "
+                                         "haze or sky, its matches will be noisy",
+                                         lm.quality.texture, kWeakTextureBelow)});
     if (lm.quality.weakUniqueness) {
       const double weakBelow = weakUniquenessBelow(site.matcher.compensator.match.score);
       if (lm.quality.uniqueness < weakBelow || !(lm.quality.reacquisitionUniqueness < weakBelow))
-        out.push_back({at, nameOf(lm) + format(": weak uniqueness (%.2f): something alike lies "
-                                               "within its search window, it may match that",
-                                               lm.quality.uniqueness)});
-      else
         out.push_back(
-            {at, nameOf(lm) + format(": weak uniqueness over the re-acquisition range (%.2f): "
-                                     "something alike (a window of a grid?) lies within +-%.0f "
-                                     "px, a re-acquisition may take that",
-                                     lm.quality.reacquisitionUniqueness,
-                                     site.matcher.compensator.reacquireHalfRangePx)});
+            {at, landmarkName(lm) + format(": weak uniqueness (%.2f): something alike lies "
+                                           "within its search window, it may match that",
+                                           lm.quality.uniqueness)});
+      else
+        out.push_back({at, landmarkName(lm) +
+                               format(": weak uniqueness over the re-acquisition range (%.2f): "
+                                      "something alike (a window of a grid?) lies within +-%.0f "
+                                      "px, a re-acquisition may take that",
+                                      lm.quality.reacquisitionUniqueness,
+                                      site.matcher.compensator.reacquireHalfRangePx)});
     }
   }
   const int minReliable = site.matcher.compensator.minReliable;

@@ -21,4 +21,7 @@ inline constexpr double kWarnEmptySectorDeg = 180.0;
 
 std::vector<SiteWarning> siteWarnings(const Site& site);
 
+// "landmark 3 'roof step'": how the warnings name a landmark.
+std::string landmarkName(const Landmark& landmark);
+
 }  // namespace vantage

@@ -90,6 +90,12 @@ TEST_F(VantageSiteTest, CalibrateAndAutoLandmarksGiveASiteTheRuntimeTracks) {
   ASSERT_EQ(r.exitCode, 0) << r.output;
   r = run("validate " + site);
   EXPECT_EQ(r.exitCode, 0) << r.output;
+  // Tracked over the recording, the head looking round a still scene: no landmark's match
+  // score drifts (core/replay/landmark_score_drift_test has the scene with a thing moving).
+  r = run("validate " + site + " --recording " + rec());
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_EQ(r.output.find("match score"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(": valid"), std::string::npos) << r.output;
   // The same site with only two neighbouring landmarks left enabled: valid, with the
   // warning that they cover one part of the horizon (the head turns through 360 deg).
   {

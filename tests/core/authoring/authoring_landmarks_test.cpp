@@ -8,6 +8,7 @@
 
 #include "core/authoring/authoring_session.h"
 #include "core/site/site_file.h"
+#include "core/site/site_warnings.h"
 #include "tests/core/demo_project_fixture.h"
 
 namespace vantage {
@@ -325,6 +326,40 @@ TEST(AuthoringLandmarks, LiveVerificationTracksAndPullsInjectedDriftBack) {
   ASSERT_TRUE(s.verification().live().lastResult());
   EXPECT_GT(s.verification().live().lastResult()->used, 2);
   EXPECT_LT(s.verification().live().history().back().corrected->meanPx, 0.5);
+}
+
+// The verification keeps each landmark's match scores for export's "things that move"
+// warning (core/replay/landmark_score_drift.h): still landmarks give none, and the scores
+// outlive the stopped run until the next one starts.
+TEST(AuthoringLandmarks, VerificationKeepsTheScoresForExportWarnings) {
+  TempDir dir;
+  test::useStateDir(dir);
+  AuthoringSession s(pausedOptions());
+  openCalibrated(s, dir);
+  const Result<int> suggested = s.landmarks().suggest(4);
+  ASSERT_TRUE(suggested) << suggested.why();
+  while (!s.landmarks().suggestions().empty()) ASSERT_TRUE(s.landmarks().acceptSuggestion(0));
+  EXPECT_TRUE(s.verification().scoreLog().empty());
+  ASSERT_TRUE(s.verification().start());
+  for (int i = 0; i < 170; ++i) {  // 5.7 s of the hold
+    s.source().stepOne();
+    ASSERT_TRUE(s.waitForFrame(0.0));
+    s.verification().flush();
+  }
+  const std::vector<ScoreDrift> drifts = s.verification().scoreLog().drifts();
+  ASSERT_EQ(drifts.size(), s.site().landmarks.size());
+  for (const ScoreDrift& d : drifts) {
+    EXPECT_GE(d.samples, kMinScoreSamples);
+    EXPECT_LT(std::abs(d.change()), 0.05) << "landmark " << d.id;
+  }
+  EXPECT_TRUE(s.verification().scoreWarnings().empty());
+  const std::vector<SiteWarning> exported = s.exportWarnings();
+  EXPECT_EQ(exported.size(), siteWarnings(s.site()).size());
+
+  s.verification().stop();
+  EXPECT_EQ(s.verification().scoreLog().drifts().size(), drifts.size());
+  ASSERT_TRUE(s.verification().start());
+  EXPECT_TRUE(s.verification().scoreLog().empty());
 }
 
 }  // namespace
