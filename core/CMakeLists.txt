@@ -187,6 +187,8 @@ add_library(vantage_core ${VANTAGE_CORE_TYPE}
   calibration/sensor_latency.h
   replay/check_points.cpp
   replay/check_points.h
+  replay/landmark_score_drift.cpp
+  replay/landmark_score_drift.h
   replay/live_verification.cpp
   replay/live_verification.h
   replay/replay.cpp
