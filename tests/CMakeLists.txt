@@ -14,6 +14,10 @@ function(vantage_add_test layer name)
   # about 2/3 of the time of -O2. The sanitizer build compiles it at -O0 (core/CMakeLists.txt).
   if(NOT VANTAGE_SANITIZE)
     target_compile_options(${target} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-Og>)
+  else()
+    # Tests that repeat one measurement over several seeds run one of them here
+    # (tests/core/test_seeds.h): the same code paths, at a tenth of the speed.
+    target_compile_definitions(${target} PRIVATE VANTAGE_SANITIZED_BUILD=1)
   endif()
   add_test(NAME ${layer}/${name} COMMAND ${target})
   set_tests_properties(${layer}/${name} PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1")

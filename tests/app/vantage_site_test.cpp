@@ -13,6 +13,7 @@
 #include "core/sensor/sensor_track.h"
 #include "core/site/site_file.h"
 #include "core/util/file_lock.h"
+#include "tests/core/test_seeds.h"
 
 namespace vantage {
 namespace {
@@ -369,7 +370,7 @@ TEST(VantageSiteEstimateThetaSVTest, RecoversTheSimulatedMountingFromTheRecordin
       fs::temp_directory_path() / ("vantage_site_theta_sv_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  for (const int seed : {5, 1}) {
+  for (const uint64_t seed : test::testSeeds({5, 1})) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const std::string rec = (dir / ("rec" + std::to_string(seed))).string();
     const std::string sim = std::string(VANTAGE_SIM_EXE) + " --panorama " + VANTAGE_DATA_DIR +

@@ -12,27 +12,19 @@
 #include <vector>
 
 #include "core/authoring/authoring_session.h"
+#include "tests/core/authoring/manual_head_fixture.h"
 #include "tests/core/demo_project_fixture.h"
 
 namespace vantage {
 namespace {
 
+using test::stepFrames;
 using test::TempDir;
-
-struct Pose {
-  double rollDeg, pitchDeg, azimuthDeg;  // azimuth from theta_VW^0
-};
+using Pose = test::HeadPose;
 
 // Eight views about the garage, the outbuilding and the house, pitched and tilted.
 const std::vector<Pose> kViews = {{-10, -4, -25}, {10, 8, -12}, {8, -5, 0},    {-8, 10, 12},
                                   {0, 12, 25},    {12, 2, 35},  {-12, 6, -35}, {6, -3, 5}};
-
-void stepFrames(AuthoringSession& s, int frames) {
-  for (int i = 0; i < frames; ++i) {
-    s.source().stepOne();
-    ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
-  }
-}
 
 TEST(AssistantObservations, FitsThetaSVOnTheCourtyardFromEightViews) {
   for (uint64_t seed : {1u, 3u}) {
@@ -57,13 +49,10 @@ TEST(AssistantObservations, FitsThetaSVOnTheCourtyardFromEightViews) {
     std::mt19937 rng(static_cast<unsigned>(seed));
     std::normal_distribution<double> clickPx(0.0, 1.0);
 
-    EulerZXY at{0.0, 0.0, 0.0};
+    Pose at;
     int views = 0;
     for (const Pose& p : kViews) {
-      s.source().turnHead(p.azimuthDeg - at.azimuthDeg, p.pitchDeg - at.pitchDeg,
-                          p.rollDeg - at.rollDeg);
-      at = {p.rollDeg, p.pitchDeg, p.azimuthDeg};
-      stepFrames(s, 3);
+      test::turnHeadTo(s, at, p, 3);
       int clicked = 0;
       for (const WireframeVertex& v : s.wireframes().vertices()) {
         const Vec3 d = v.pointW - s.site().viewpointW;

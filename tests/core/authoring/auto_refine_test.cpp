@@ -11,16 +11,16 @@
 #include <vector>
 
 #include "core/authoring/authoring_session.h"
+#include "tests/core/authoring/manual_head_fixture.h"
 #include "tests/core/demo_project_fixture.h"
+#include "tests/core/test_seeds.h"
 
 namespace vantage {
 namespace {
 
+using test::stepFrames;
 using test::TempDir;
-
-struct Pose {
-  double rollDeg, pitchDeg, azimuthDeg;  // azimuth from theta_VW^0
-};
+using Pose = test::HeadPose;
 
 // Heads turned about the demo's buildings, looking up and down and tilted both ways.
 const std::vector<Pose> kTilted = {{-12, -4, -30}, {12, 8, -15}, {10, -5, 0},   {-10, 10, 15},
@@ -30,13 +30,6 @@ const std::vector<Pose> kTilted = {{-12, -4, -30}, {12, 8, -15}, {10, -5, 0},   
 const std::vector<Pose> kPitched = {{-3, -6, -30}, {3, 12, -25}, {-2, 10, -10}, {2, -5, 5},
                                     {-3, 12, 20},  {3, -6, 15},  {0, 14, 10},   {0, -6, -15},
                                     {3, 8, 28},    {-3, 2, -32}};
-
-void stepFrames(AuthoringSession& s, int frames) {
-  for (int i = 0; i < frames; ++i) {
-    s.source().stepOne();
-    ASSERT_TRUE(s.waitForFrame(0.0)) << s.source().error();
-  }
-}
 
 // The demo with the given seed (its sensor mounting): captured at the hold with theta_SV 0,
 // then the manual head paused half a second at each pose.
@@ -57,18 +50,13 @@ std::unique_ptr<AuthoringSession> lookAround(const TempDir& dir, uint64_t seed,
   EXPECT_TRUE(s->calibration().capture());
   EXPECT_EQ(s->site().calibration.thetaSVDeg, 0.0);
   s->setManualHead(true);
-  EulerZXY at{0.0, 0.0, 0.0};
-  for (const Pose& p : poses) {
-    s->source().turnHead(p.azimuthDeg - at.azimuthDeg, p.pitchDeg - at.pitchDeg,
-                         p.rollDeg - at.rollDeg);
-    at = {p.rollDeg, p.pitchDeg, p.azimuthDeg};
-    stepFrames(*s, 15);
-  }
+  Pose at;
+  for (const Pose& p : poses) test::turnHeadTo(*s, at, p, 15);
   return s;
 }
 
 TEST(AutoRefine, FindsThetaSVOnTheDemoFromTheImageEdgesAlone) {
-  for (uint64_t seed : {1u, 3u}) {
+  for (uint64_t seed : test::testSeeds({1, 3})) {
     for (const auto* poses : {&kTilted, &kPitched}) {
       TempDir dir;
       const auto s = lookAround(dir, seed, *poses);
@@ -114,7 +102,7 @@ TEST(AutoRefine, FindsThetaSVOnTheDemoFromTheImageEdgesAlone) {
 // The courtyard (projects/courtyard): buildings 2 to 20 m away all round the garage, its
 // model traced on courtyard.exr with vantage-trace (models/courtyard.trace.json).
 TEST(AutoRefine, FindsThetaSVOnTheCourtyardFromTheImageEdgesAlone) {
-  for (uint64_t seed : {1u, 3u}) {
+  for (uint64_t seed : test::testSeeds({1, 3})) {
     for (const auto* poses : {&kTilted, &kPitched}) {
       TempDir dir;
       const auto s = lookAround(dir, seed, *poses, "courtyard");

@@ -1,0 +1,19 @@
+// The seeds a test repeats its measurement over. The sanitizer build (ASan + UBSan, about ten
+// times slower) runs the first only: the same code paths; the normal build measures them all.
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <vector>
+
+namespace vantage::test {
+
+inline std::vector<uint64_t> testSeeds(std::initializer_list<uint64_t> seeds) {
+#ifdef VANTAGE_SANITIZED_BUILD
+  return {*seeds.begin()};
+#else
+  return seeds;
+#endif
+}
+
+}  // namespace vantage::test
