@@ -18,29 +18,28 @@
 
 namespace vantage {
 
-// Levels 1.. and the padded copies of a panorama. Shared by copies of a Panorama (they
-// share level 0's pixels too), sized once so references into it stay valid; each entry is
-// written once, under its once_flag, and read only after it.
+// Levels 1.. and the padded copies of a panorama, for its grey image and its colour (built
+// only when colour is asked for). Shared by copies of a Panorama (they share level 0's pixels
+// too), sized once so references into it stay valid; each entry is written once, under its
+// once_flag, and read only after it.
 struct Panorama::Pyramid {
-  Pyramid(const cv::Mat& level0, const cv::Mat& colour0, int count)
-      : levels(static_cast<size_t>(count)),
-        paddedOnce(static_cast<size_t>(count)),
-        padded(static_cast<size_t>(count)),
-        colourLevels(static_cast<size_t>(count)),
-        colourPaddedOnce(static_cast<size_t>(count)),
-        colourPadded(static_cast<size_t>(count)) {
-    levels[0] = level0;
-    colourLevels[0] = colour0;
-  }
-  std::once_flag levelsOnce;
-  std::vector<cv::Mat> levels;
-  std::vector<std::once_flag> paddedOnce;
-  std::vector<cv::Mat> padded;
-  // The same for the colour image, built only when colour is asked for.
-  std::once_flag colourLevelsOnce;
-  std::vector<cv::Mat> colourLevels;
-  std::vector<std::once_flag> colourPaddedOnce;
-  std::vector<cv::Mat> colourPadded;
+  struct Stack {
+    Stack(const cv::Mat& level0, int count)
+        : levels(static_cast<size_t>(count)),
+          paddedOnce(static_cast<size_t>(count)),
+          padded(static_cast<size_t>(count)) {
+      levels[0] = level0;
+    }
+    const cv::Mat& level(size_t k);
+    const cv::Mat& paddedLevel(size_t k);
+    std::once_flag levelsOnce;
+    std::vector<cv::Mat> levels;
+    std::vector<std::once_flag> paddedOnce;
+    std::vector<cv::Mat> padded;
+  };
+  Pyramid(const cv::Mat& grey0, const cv::Mat& colour0, int count)
+      : grey(grey0, count), colour(colour0, count) {}
+  Stack grey, colour;
 };
 
 // Per-render state: the exact panorama coordinates at the coarse grid points.
@@ -328,44 +327,43 @@ Panorama Panorama::load(const std::string& path) {
 
 int Panorama::levelCount() const { return levelCountFor(height()); }
 
+const cv::Mat& Panorama::Pyramid::Stack::level(size_t k) {
+  if (k > 0) std::call_once(levelsOnce, [this] { buildLevels(levels); });
+  return levels[k];
+}
+
+const cv::Mat& Panorama::Pyramid::Stack::paddedLevel(size_t k) {
+  const cv::Mat& source = level(k);
+  std::call_once(paddedOnce[k], [&] {
+    cv::Mat wrapped;
+    cv::copyMakeBorder(source, wrapped, 0, 0, 1, 1, cv::BORDER_WRAP);
+    cv::copyMakeBorder(wrapped, padded[k], 1, 1, 0, 0, cv::BORDER_REPLICATE);
+  });
+  return padded[k];
+}
+
 const cv::Mat& Panorama::level(int k) const {
   assert(pyramid_ && "level() of a moved-from Panorama");
   assert(k >= 0 && k < levelCount());
-  k = std::clamp(k, 0, levelCount() - 1);
-  if (k == 0) return levels_.front();
-  std::call_once(pyramid_->levelsOnce, [this] { buildLevels(pyramid_->levels); });
-  return pyramid_->levels[static_cast<size_t>(k)];
+  return pyramid_->grey.level(static_cast<size_t>(std::clamp(k, 0, levelCount() - 1)));
 }
 
 const cv::Mat& Panorama::paddedLevel(int k) const {
-  const cv::Mat& source = level(k);  // validates k
-  const size_t i = static_cast<size_t>(k);
-  std::call_once(pyramid_->paddedOnce[i], [&] {
-    cv::Mat wrapped;
-    cv::copyMakeBorder(source, wrapped, 0, 0, 1, 1, cv::BORDER_WRAP);
-    cv::copyMakeBorder(wrapped, pyramid_->padded[i], 1, 1, 0, 0, cv::BORDER_REPLICATE);
-  });
-  return pyramid_->padded[i];
+  assert(pyramid_ && "paddedLevel() of a moved-from Panorama");
+  assert(k >= 0 && k < levelCount());
+  return pyramid_->grey.paddedLevel(static_cast<size_t>(std::clamp(k, 0, levelCount() - 1)));
 }
 
 const cv::Mat& Panorama::colourLevel(int k) const {
   assert(pyramid_ && "colourLevel() of a moved-from Panorama");
   assert(hasColour() && k >= 0 && k < levelCount());
-  k = std::clamp(k, 0, levelCount() - 1);
-  if (k == 0) return colour_;
-  std::call_once(pyramid_->colourLevelsOnce, [this] { buildLevels(pyramid_->colourLevels); });
-  return pyramid_->colourLevels[static_cast<size_t>(k)];
+  return pyramid_->colour.level(static_cast<size_t>(std::clamp(k, 0, levelCount() - 1)));
 }
 
 const cv::Mat& Panorama::paddedColourLevel(int k) const {
-  const cv::Mat& source = colourLevel(k);  // validates k
-  const size_t i = static_cast<size_t>(k);
-  std::call_once(pyramid_->colourPaddedOnce[i], [&] {
-    cv::Mat wrapped;
-    cv::copyMakeBorder(source, wrapped, 0, 0, 1, 1, cv::BORDER_WRAP);
-    cv::copyMakeBorder(wrapped, pyramid_->colourPadded[i], 1, 1, 0, 0, cv::BORDER_REPLICATE);
-  });
-  return pyramid_->colourPadded[i];
+  assert(pyramid_ && "paddedColourLevel() of a moved-from Panorama");
+  assert(hasColour() && k >= 0 && k < levelCount());
+  return pyramid_->colour.paddedLevel(static_cast<size_t>(std::clamp(k, 0, levelCount() - 1)));
 }
 
 Vec2 Panorama::pixelFromDirection(const Vec3& d, int width, int height) {
@@ -625,12 +623,8 @@ void PanoramaCamera::render(const Mat3& R_VW, cv::Mat& out) const {
 }
 
 void PanoramaCamera::renderWithColour(const Mat3& R_VW, cv::Mat& grey, cv::Mat& colour) const {
-  if (!panorama_->hasColour()) {
-    colour.release();
-    renderInto(R_VW, grey, nullptr);
-    return;
-  }
-  renderInto(R_VW, grey, &colour);
+  if (!panorama_->hasColour()) colour.release();
+  renderInto(R_VW, grey, panorama_->hasColour() ? &colour : nullptr);
 }
 
 void PanoramaCamera::renderInto(const Mat3& R_VW, cv::Mat& out, cv::Mat* colour) const {

@@ -271,11 +271,12 @@ bool Simulator::next(SourceStep& step) {
   if (step.image.u != nullptr && step.image.u->refcount > 1) step.image = cv::Mat();
   if (step.colour.u != nullptr && step.colour.u->refcount > 1) step.colour = cv::Mat();
   const auto renderStart = std::chrono::steady_clock::now();
-  if (options_.renderColour)
+  if (options_.renderColour) {
     renderer_->renderWithColour(R_VW, step.image, step.colour);
-  else
+  } else {
     renderer_->render(R_VW, step.image);
-  if (!options_.renderColour) step.colour.release();
+    step.colour.release();
+  }
   lastRenderMs_ = msSince(renderStart);
 
   // The same effects on both views, the noise one window for both (grey stays as it was).
