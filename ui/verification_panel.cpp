@@ -120,7 +120,7 @@ void VerificationPanel::draw(AuthoringSession& session, ViewState& view, ImVec2 
     ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s", advice.c_str());
   // Landmarks on things that move: their score changed over the run (export says so too).
   ImGui::PushTextWrapPos(0.0f);
-  for (const SiteWarning& w : run.scoreWarnings())
+  for (const SiteWarning& w : run.shownScoreWarnings())
     ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%s", terminalSafe(w.message).c_str());
   ImGui::PopTextWrapPos();
   std::vector<Row> rows;

@@ -14,6 +14,8 @@ VerificationRun::~VerificationRun() = default;
 Status VerificationRun::start() {
   live_.reset();
   stoppedScores_.clear();
+  shownWarnings_.clear();
+  shownAtFrames_ = 0;
   const Site& site = document_.site();
   if (!site.calibrationInfo.calibrated) return Failure{"calibrate first"};
   const bool any = std::any_of(site.landmarks.begin(), site.landmarks.end(),
@@ -25,8 +27,10 @@ Status VerificationRun::start() {
 }
 
 void VerificationRun::stop() {
-  if (live_) stoppedScores_ = live_->scoreLog();
+  if (!live_) return;
+  stoppedScores_ = live_->scoreLog();
   live_.reset();
+  refreshShownWarnings();
 }
 
 const LandmarkScoreLog& VerificationRun::scoreLog() const {
@@ -35,6 +39,11 @@ const LandmarkScoreLog& VerificationRun::scoreLog() const {
 
 std::vector<SiteWarning> VerificationRun::scoreWarnings() const {
   return scoreDriftWarnings(document_.site(), scoreLog(), "this verification run");
+}
+
+void VerificationRun::refreshShownWarnings() {
+  shownWarnings_ = scoreWarnings();
+  shownAtFrames_ = scoreLog().frames();
 }
 
 const LiveVerification& VerificationRun::live() const {
@@ -66,7 +75,10 @@ void VerificationRun::onFrame(const FeedStep& step) {
 }
 
 void VerificationRun::poll() {
-  if (live_) live_->poll();
+  if (!live_) return;
+  live_->poll();
+  constexpr int64_t kShownEveryFrames = 30;
+  if (live_->scoreLog().frames() >= shownAtFrames_ + kShownEveryFrames) refreshShownWarnings();
 }
 
 void VerificationRun::flush() {

@@ -34,6 +34,9 @@ class VerificationRun {
   // the warnings they give about landmarks on things that move; empty before a first run.
   const LandmarkScoreLog& scoreLog() const;
   std::vector<SiteWarning> scoreWarnings() const;
+  // The same as of the last second of frames, for a view drawn every frame (the medians
+  // take a pass over every match kept).
+  const std::vector<SiteWarning>& shownScoreWarnings() const { return shownWarnings_; }
   // The corrected orientation at the shown frame while running.
   std::optional<Mat3> correctedR_VW() const;
   // A residual in image px as an angle in degrees (the angle of one px at the image centre).
@@ -49,7 +52,11 @@ class VerificationRun {
   const SiteDocument& document_;
   const SourceFeed& feed_;
   std::unique_ptr<LiveVerification> live_;
+  void refreshShownWarnings();
+
   LandmarkScoreLog stoppedScores_;  // the last run's, once stopped
+  std::vector<SiteWarning> shownWarnings_;
+  int64_t shownAtFrames_ = 0;  // scoreLog().frames() when shownWarnings_ was made
 };
 
 }  // namespace vantage

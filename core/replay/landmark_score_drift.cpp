@@ -18,6 +18,7 @@ double median(std::vector<float> v) {
 
 void LandmarkScoreLog::add(const FrameResult& frame) {
   if (!frame.updated) return;
+  ++frames_;
   if (!started_) {
     firstTNs_ = frame.tNs;
     started_ = true;

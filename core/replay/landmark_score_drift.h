@@ -42,6 +42,7 @@ class LandmarkScoreLog {
   // Each landmark with at least kMinScoreSamples matches over kMinScoreSpanSec, by id.
   std::vector<ScoreDrift> drifts() const;
   bool empty() const { return scores_.empty(); }
+  int64_t frames() const { return frames_; }  // updated frames taken so far
   void clear() { *this = LandmarkScoreLog(); }
 
   // Matches kept per landmark; past it every other one is dropped and the log keeps one
@@ -54,7 +55,7 @@ class LandmarkScoreLog {
     int64_t stride = 1, seen = 0;
   };
   std::map<int, Track> scores_;
-  int64_t firstTNs_ = 0;
+  int64_t firstTNs_ = 0, frames_ = 0;
   bool started_ = false;
 };
 
