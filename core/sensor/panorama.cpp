@@ -345,7 +345,8 @@ const cv::Mat& Panorama::Pyramid::Stack::paddedLevel(size_t k) {
 const cv::Mat& Panorama::level(int k) const {
   assert(pyramid_ && "level() of a moved-from Panorama");
   assert(k >= 0 && k < levelCount());
-  return pyramid_->grey.level(static_cast<size_t>(std::clamp(k, 0, levelCount() - 1)));
+  if (k <= 0) return grey();  // the same object as grey()
+  return pyramid_->grey.level(static_cast<size_t>(std::min(k, levelCount() - 1)));
 }
 
 const cv::Mat& Panorama::paddedLevel(int k) const {
@@ -357,7 +358,8 @@ const cv::Mat& Panorama::paddedLevel(int k) const {
 const cv::Mat& Panorama::colourLevel(int k) const {
   assert(pyramid_ && "colourLevel() of a moved-from Panorama");
   assert(hasColour() && k >= 0 && k < levelCount());
-  return pyramid_->colour.level(static_cast<size_t>(std::clamp(k, 0, levelCount() - 1)));
+  if (k <= 0) return colour_;  // the same object as colour()
+  return pyramid_->colour.level(static_cast<size_t>(std::min(k, levelCount() - 1)));
 }
 
 const cv::Mat& Panorama::paddedColourLevel(int k) const {
