@@ -6,6 +6,8 @@ option(VANTAGE_WERROR "Treat compiler warnings as errors" ON)
 option(VANTAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VANTAGE_BUILD_BENCH "Build the Google Benchmark target vantage_bench" ON)
 option(VANTAGE_FULL_DEBUG_INFO "Full debug info (-g) instead of line tables only (-g1)" OFF)
+option(VANTAGE_PRECOMPILED_HEADERS
+       "Precompile Eigen, OpenCV, GoogleTest and the standard headers for the libraries and tests" ON)
 option(VANTAGE_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 set(VANTAGE_DATA_DIR "${PROJECT_SOURCE_DIR}/.cache/data" CACHE PATH
     "Folder with the panoramas extracted by scripts/setup.sh")
@@ -15,6 +17,20 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+# gold links a test binary against the static library in about a fifth of ld.bfd's time
+# (0.14 against 1.16 s); it comes with binutils, as ld.bfd does. clang's sanitizer runtime
+# makes gold warn, so clang links with lld where it is installed (setup.sh --sanitize).
+include(CheckLinkerFlag)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(VANTAGE_LINKER gold)
+else()
+  set(VANTAGE_LINKER lld)
+endif()
+check_linker_flag(CXX -fuse-ld=${VANTAGE_LINKER} VANTAGE_HAVE_FAST_LINKER)
+if(VANTAGE_HAVE_FAST_LINKER)
+  add_link_options(-fuse-ld=${VANTAGE_LINKER})
 endif()
 
 # Warnings (and sanitizers) travel on an interface target that every project target links.

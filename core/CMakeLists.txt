@@ -249,6 +249,29 @@ target_link_libraries(vantage_core
   PUBLIC vantage_runtime opencv_imgproc opencv_imgcodecs opencv_videoio
   PRIVATE vantage_warnings opencv_calib3d)
 
+# Most of a library file's compile is parsing Eigen's and OpenCV's headers; each library
+# parses them once into a precompiled header (VANTAGE_PRECOMPILED_HEADERS).
+set(VANTAGE_PCH_HEADERS <algorithm> <cmath> <cstdint> <functional> <map> <memory> <optional>
+    <sstream> <string> <vector> <Eigen/Dense> <Eigen/Geometry> <opencv2/core.hpp>
+    <opencv2/imgproc.hpp>)
+set(VANTAGE_PCH_HEADERS ${VANTAGE_PCH_HEADERS} PARENT_SCOPE)
+if(VANTAGE_PRECOMPILED_HEADERS)
+  target_precompile_headers(vantage_runtime PRIVATE ${VANTAGE_PCH_HEADERS})
+  target_precompile_headers(vantage_core PRIVATE ${VANTAGE_PCH_HEADERS})
+endif()
+
+# The readers tests/fuzz drives, instrumented for libFuzzer's coverage; only these: the
+# instrumentation of every comparison would slow the tests' image work. clang takes no
+# precompiled header made without it.
+if(VANTAGE_BUILD_FUZZERS)
+  set(fuzzed util/base64.cpp util/bounded_file.cpp util/bounded_json.cpp util/confined_path.cpp
+      util/image_header.cpp util/json_value.cpp io/live_source.cpp io/recording.cpp
+      io/sensor_line.cpp site/site_file.cpp vision/wireframe.cpp authoring/model_placement.cpp
+      authoring/project_file.cpp)
+  set_property(SOURCE ${fuzzed} APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  set_property(SOURCE ${fuzzed} PROPERTY SKIP_PRECOMPILE_HEADERS ON)
+endif()
+
 # Under the sanitizers (a Debug build, -O0) the libraries compile at -O1, or the image-heavy
 # tests run several times slower; tests and tools stay at -O0, which compiles their
 # nlohmann-json, CLI11 and GoogleTest code instrumented in half the time (site_file_test.cpp

@@ -2,7 +2,8 @@
 # Installs the Debian packages Vantage needs (only the missing ones), extracts the CC0
 # panoramas from Debian's blender-data into .cache/data, then configures and builds.
 # --sanitize configures a new build folder with clang (ASan + UBSan): clang compiled two
-# of its files instrumented in 55 and 79 % of gcc's time, and the fuzzers need clang anyway.
+# of its files instrumented in 55 and 79 % of gcc's time, and the fuzzers (built there too,
+# scripts/fuzz.sh) need clang anyway.
 #
 #   scripts/setup.sh [--build-dir DIR] [--sanitize] [--no-gui] [--no-build]
 set -euo pipefail
@@ -16,7 +17,8 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --build-dir) build_dir=$(realpath -m "$2"); shift 2 ;;
     --sanitize) sanitize=1
-      cmake_args+=(-DVANTAGE_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DVANTAGE_BUILD_BENCH=OFF); shift ;;
+      cmake_args+=(-DVANTAGE_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DVANTAGE_BUILD_BENCH=OFF
+        -DVANTAGE_BUILD_FUZZERS=ON); shift ;;
     --no-gui) cmake_args+=(-DVANTAGE_BUILD_GUI=OFF); shift ;;
     --no-build) do_build=0; shift ;;
     -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
@@ -27,7 +29,7 @@ done
 packages=(cmake ninja-build g++ pkg-config clang-format libglfw3-dev libopencv-dev
   libeigen3-dev libimgui-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev libgtest-dev
   libgmock-dev libbenchmark-dev xvfb xauth libgl1-mesa-dri xdotool python3 python3-jsonschema)
-[ "$sanitize" -eq 0 ] || packages+=(clang libclang-rt-14-dev)
+[ "$sanitize" -eq 0 ] || packages+=(clang libclang-rt-14-dev lld)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,10 +1,7 @@
 find_package(GTest REQUIRED)
 
-# vantage_add_test(<layer> <name> <sources...>): one GoogleTest binary per unit, registered
-# as "<layer>/<name>" so `ctest -R core/` selects a layer.
-function(vantage_add_test layer name)
-  string(REPLACE "/" "_" target "test_${layer}_${name}")
-  add_executable(${target} ${ARGN})
+# vantage_test_settings(<target>): what every test binary compiles and links with.
+function(vantage_test_settings target)
   target_link_libraries(${target} PRIVATE vantage_core vantage_warnings GTest::gtest_main
                         GTest::gmock)
   target_compile_definitions(${target} PRIVATE
@@ -19,6 +16,28 @@ function(vantage_add_test layer name)
     # (tests/core/test_seeds.h): the same code paths, at a tenth of the speed.
     target_compile_definitions(${target} PRIVATE VANTAGE_SANITIZED_BUILD=1)
   endif()
+endfunction()
+
+# The tests share one precompiled header (GoogleTest, Eigen, OpenCV and the standard
+# headers: half of a typical test file's compile), built once by an object library with the
+# tests' settings; the precompiled header is only valid for files compiled with the same.
+if(VANTAGE_PRECOMPILED_HEADERS)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp "// The tests' precompiled header.\n")
+  add_library(vantage_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
+  vantage_test_settings(vantage_test_pch)
+  target_precompile_headers(vantage_test_pch PRIVATE <gtest/gtest.h> <gmock/gmock.h>
+                            ${VANTAGE_PCH_HEADERS})
+endif()
+
+# vantage_add_test(<layer> <name> <sources...>): one GoogleTest binary per unit, registered
+# as "<layer>/<name>" so `ctest -R core/` selects a layer.
+function(vantage_add_test layer name)
+  string(REPLACE "/" "_" target "test_${layer}_${name}")
+  add_executable(${target} ${ARGN})
+  vantage_test_settings(${target})
+  if(VANTAGE_PRECOMPILED_HEADERS)
+    target_precompile_headers(${target} REUSE_FROM vantage_test_pch)
+  endif()
   add_test(NAME ${layer}/${name} COMMAND ${target})
   set_tests_properties(${layer}/${name} PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1")
 endfunction()
@@ -32,6 +51,8 @@ function(vantage_test_optimized)
     foreach(test IN LISTS ARGN)
       string(REPLACE "/" "_" target "test_${test}")
       target_compile_options(${target} PRIVATE -O1)
+      # The shared precompiled header is -O0's: clang refuses it at another level.
+      set_target_properties(${target} PROPERTIES DISABLE_PRECOMPILE_HEADERS ON)
     endforeach()
   endif()
 endfunction()
