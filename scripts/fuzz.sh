@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the readers' fuzzers (clang, libFuzzer + ASan + UBSan) in their own build folder
-# and runs each on a copy of its seed corpus, SECONDS split between them: the site loader,
+# Builds the readers' fuzzers (clang, libFuzzer + ASan + UBSan) in the sanitizer build folder
+# (build-asan unless --build-dir names another; configured here when it is not there yet) and
+# runs each on a copy of its seed corpus, SECONDS split between them: the site loader,
 # the bounded JSON parser, the project reader, the glTF loader and the recording reader.
 # Fails on a crash, a leak, undefined behaviour, an input slower than 10 s or a build error;
 # the offending input is kept in <build-dir>/fuzz-artifacts/<fuzzer>/ (crash-*, leak-*,
@@ -12,13 +13,13 @@ set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 seconds=60
-build_dir="$root/build-fuzz"
+build_dir="$root/build-asan"
 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build-dir) build_dir=$(realpath -m "$2"); shift 2 ;;
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *[!0-9]*|'') echo "fuzz.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     *) seconds=$1; shift ;;
   esac
@@ -28,10 +29,13 @@ for tool in clang++ cmake ninja; do
   command -v "$tool" >/dev/null || { echo "fuzz.sh: $tool is not installed" >&2; exit 2; }
 done
 
+# The sanitizer build of scripts/setup.sh --sanitize (which turns the fuzzers on).
 if [ ! -f "$build_dir/CMakeCache.txt" ]; then
-  CC=clang CXX=clang++ cmake -S "$root" -B "$build_dir" -G Ninja \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVANTAGE_BUILD_FUZZERS=ON -DVANTAGE_BUILD_GUI=OFF \
-    -DVANTAGE_BUILD_BENCH=OFF -DBUILD_TESTING=OFF >/dev/null
+  cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+    -DVANTAGE_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug -DVANTAGE_BUILD_FUZZERS=ON \
+    -DVANTAGE_BUILD_GUI=OFF -DVANTAGE_BUILD_BENCH=OFF >/dev/null
+elif ! grep -q '^VANTAGE_BUILD_FUZZERS:BOOL=ON' "$build_dir/CMakeCache.txt"; then
+  cmake -S "$root" -B "$build_dir" -DVANTAGE_BUILD_FUZZERS=ON >/dev/null
 fi
 fuzzers=(site_loader json_reader project_reader gltf_loader recording_reader)
 cmake --build "$build_dir" --target "${fuzzers[@]/#/fuzz_}"

@@ -15,6 +15,7 @@
 #include "core/sensor/panorama.h"
 #include "core/site/site_file.h"
 #include "tests/core/calibration/box_scene.h"
+#include "tests/core/test_seeds.h"
 
 namespace vantage {
 namespace {
@@ -123,7 +124,7 @@ TEST(EdgeScore, IsSmallWhereTheExactModelIsDrawnAndGrowsWithAnError) {
 TEST(EdgeRefinement, RecoversThetaSVWhereTheModelIsExact) {
   for (const auto* poses : {&kTilted, &kPitched}) {
     const Scene s = renderBoxes(*poses, boxScene().model());
-    for (const Mount& m : kMounts) {
+    for (const Mount& m : test::testCases(kMounts)) {
       EdgeFitOptions o;
       o.azimuthModel = EdgeAzimuthModel::kNone;  // the sensor is exact here
       const EdgeFit f = fitToEdges(s.camera, operatorCalibration(m), viewsFor(s, *poses, m),
@@ -233,7 +234,7 @@ TEST(EdgeRefinement, DemoModelOnCityViewsWithinTheMeasuredBound) {
       cv::add(frame, noise, noisy, cv::noArray(), CV_8U);
       s.frames.push_back(noisy);
     }
-    for (const Mount& m : kMounts) {
+    for (const Mount& m : test::testCases(kMounts)) {
       const EdgeFit f = fitToEdges(s.camera, operatorCalibration(m), viewsFor(s, *poses, m),
                                    s.models, site.viewpointW);
       ASSERT_TRUE(f.ok) << f.problem;
