@@ -64,6 +64,8 @@ void NewSpotDialog::open(const NewSpot& spot) {
   copy(recording_, sizeof recording_, spot.source.recordingPath);
   copy(liveCamera_, sizeof liveCamera_, spot.source.live.camera);
   udpPort_ = spot.source.live.udpPort;
+  frameSizeNote_.clear();
+  frameSizeFailed_ = false;
   const SpotCamera& c = spot.camera;
   cameraFrom_ = static_cast<int>(c.from);
   widthPx_ = c.widthPx;
@@ -194,6 +196,7 @@ void NewSpotDialog::drawCamera(RememberedFolders& folders) {
       intField("width px", &widthPx_);
       ImGui::SameLine();
       intField("height px", &heightPx_);
+      drawLiveFrameSize();
       numberField("h fov deg", &hfovDeg_);
       ImGui::SameLine();
       numberField("v fov deg (0: square pixels)", &vfovDeg_);
@@ -202,6 +205,7 @@ void NewSpotDialog::drawCamera(RememberedFolders& folders) {
       intField("width px", &widthPx_);
       ImGui::SameLine();
       intField("height px", &heightPx_);
+      drawLiveFrameSize();
       numberField("fx", &fx_);
       ImGui::SameLine();
       numberField("fy", &fy_);
@@ -228,6 +232,32 @@ void NewSpotDialog::drawCamera(RememberedFolders& folders) {
   if (const std::string& summary = cameraSummary(); !summary.empty())
     ImGui::TextDisabled("%s", displaySafe(summary).c_str());
   drawProblems(SpotField::kCamera);
+}
+
+void NewSpotDialog::drawLiveFrameSize() {
+  if (sourceKind_ != static_cast<int>(SourceKind::kLive)) return;
+  ImGui::SameLine();
+  // Opens the camera: only on the operator's click, never while the dialog draws.
+  if (ImGui::Button("Frame size from the camera")) {
+    const std::string camera(trim(liveCamera_));
+    const Result<FrameSizePx> size = liveCameraFrameSize(camera);
+    frameSizeFailed_ = !size;
+    if (size) {
+      widthPx_ = size->widthPx;
+      heightPx_ = size->heightPx;
+      frameSizeNote_ = "camera " + camera + " gives " + std::to_string(size->widthPx) + "x" +
+                       std::to_string(size->heightPx) + " frames";
+    } else {
+      frameSizeNote_ = size.why();
+    }
+  }
+  if (frameSizeNote_.empty()) return;
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 680.0f);
+  if (frameSizeFailed_)
+    ImGui::TextColored(kRed, "%s", displaySafe(frameSizeNote_).c_str());
+  else
+    ImGui::TextDisabled("%s", displaySafe(frameSizeNote_).c_str());
+  ImGui::PopTextWrapPos();
 }
 
 void NewSpotDialog::drawModels(RememberedFolders& folders) {

@@ -31,6 +31,9 @@ class NewSpotDialog {
   void drawSource(RememberedFolders& folders);
   void drawCamera(RememberedFolders& folders);
   void drawModels(RememberedFolders& folders);
+  // With a live camera as the source: a button that reads the camera's frame size into the
+  // width and height, and what it found.
+  void drawLiveFrameSize();
   // What the camera will be: computed from the typed numbers, or read from the file or
   // recording when its path changes.
   const std::string& cameraSummary();
@@ -55,6 +58,8 @@ class NewSpotDialog {
   std::string error_;
   std::vector<std::string> replacing_;  // existing files: asked before they are replaced
   std::string summaryKey_, summary_;
+  std::string frameSizeNote_;  // what the last "Frame size from the camera" found
+  bool frameSizeFailed_ = false;
   FileBrowser browser_;
 };
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "core/io/camera_import.h"
+#include "core/io/live_camera.h"
 #include "core/io/recording.h"
 #include "core/replay/replay.h"
 #include "core/sensor/panorama.h"
@@ -224,6 +225,18 @@ std::vector<SpotProblem> checkNewSpot(const NewSpot& spot) {
 }
 
 Result<CameraIntrinsics> spotCameraOf(const NewSpot& spot) { return cameraOf(spot); }
+
+Result<FrameSizePx> liveCameraFrameSize(const std::string& camera) {
+  try {
+    LiveCameraCapture capture(camera, /*allowPipeline=*/false);
+    cv::Mat grey;
+    if (!capture.read(grey) || grey.empty())
+      return Failure{capture.name() + ": opened, but gave no frame"};
+    return FrameSizePx{grey.cols, grey.rows};
+  } catch (const LiveSourceError& e) {
+    return Failure{e.what()};
+  }
+}
 
 SpotFiles spotFilesOf(const NewSpot& spot) {
   const fs::path folder = absolute(spot.folder);

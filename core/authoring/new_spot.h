@@ -71,6 +71,16 @@ std::string modelFileProblem(const std::string& path);
 // The camera the spot gets, or why there is none (the camera's problems of checkNewSpot).
 Result<CameraIntrinsics> spotCameraOf(const NewSpot& spot);
 
+// The size of the frames a live camera gives (a device index, /dev/videoN or a video file:
+// the allow-list of core/io/live_camera.h, never a pipeline): the camera is opened and one
+// frame read, only when the operator asks (the dialog's "Frame size from the camera"). Why
+// not, in the camera's words, when it does not open or gives no frame.
+struct FrameSizePx {
+  int widthPx = 0;
+  int heightPx = 0;
+};
+Result<FrameSizePx> liveCameraFrameSize(const std::string& camera);
+
 // The absolute paths of the spot's project and site files.
 struct SpotFiles {
   std::string projectPath;

@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 #include <imgui.h>
+#include <imgui_internal.h>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,7 @@ class HeadlessImGui {
     io.KeyMap[ImGuiKey_Enter] = ui::keys::kEnter;
     io.KeyMap[ImGuiKey_Escape] = ui::keys::kEscape;
     io.KeyMap[ImGuiKey_Backspace] = ui::keys::kBackspace;
+    io.KeyMap[ImGuiKey_Delete] = ui::keys::kDelete;
     unsigned char* pixels = nullptr;
     int w = 0, h = 0;
     io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);
@@ -68,6 +71,25 @@ inline void click(HeadlessImGui& imgui, ui::VantageUi& ui, AuthoringSession& s, 
   imgui.frame(ui, s);
   io.MouseDown[0] = false;
   imgui.frame(ui, s);
+}
+
+// Where the item `label` (a button's text, with no PushID around it) of window `window` is
+// on screen, found as a person finds it: by moving the mouse over the window until that item
+// is the one under it (ImGui 1.86 gives buttons no keyboard focus to Tab to); nullopt when
+// no place in the window is over it.
+inline std::optional<ImVec2> locate(HeadlessImGui& imgui, ui::VantageUi& ui, AuthoringSession& s,
+                                    const char* window, const char* label) {
+  ImGuiWindow* w = ImGui::FindWindowByName(window);
+  if (w == nullptr) return std::nullopt;
+  const ImGuiID id = ImHashStr(label, 0, w->ID);
+  const ImRect r = w->Rect();
+  for (float y = r.Min.y + 4.0f; y < r.Max.y; y += 6.0f)
+    for (float x = r.Min.x + 4.0f; x < r.Max.x; x += 24.0f) {
+      ImGui::GetIO().MousePos = ImVec2(x, y);
+      imgui.frame(ui, s);
+      if (ImGui::GetCurrentContext()->HoveredId == id) return ImVec2(x, y);
+    }
+  return std::nullopt;
 }
 
 // Text typed into the field with the keyboard focus, one character a frame.

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <imgui.h>
 
+#include <opencv2/videoio.hpp>
+
 #include "core/authoring/project_file.h"
 #include "core/site/site_file.h"
 #include "tests/core/recording_fixture.h"
@@ -13,7 +15,9 @@
 namespace vantage {
 namespace {
 
+using test::click;
 using test::HeadlessImGui;
+using test::locate;
 using test::release;
 using test::typeText;
 
@@ -80,6 +84,48 @@ TEST(NewSpotDialog, KeyboardFillsTheDialogAndEnterCreatesTheSpot) {
   EXPECT_EQ(s.files().project().source.simulator.panorama,
             std::filesystem::path(kCourtyard).lexically_normal().string());
   EXPECT_FALSE(popupOpen(ui, s, "New viewing spot"));
+}
+
+// With a live camera as the source, the dialog's button reads the camera's frame size into
+// the camera's width and height (a video file stands in for the device); the spot gets it.
+TEST(NewSpotDialog, FrameSizeFromTheLiveCamera) {
+  test::TempDir dir;
+  const std::string video = (dir / "camera.avi").string();
+  {
+    cv::VideoWriter writer(video, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
+                           cv::Size(352, 288), /*isColor=*/false);
+    ASSERT_TRUE(writer.isOpened());
+    for (int i = 0; i < 3; ++i) writer.write(cv::Mat(288, 352, CV_8UC1, cv::Scalar(40 * i)));
+  }
+  AuthoringSession s(options());
+  HeadlessImGui imgui;
+  ui::VantageUi ui;
+  imgui.frame(ui, s);
+  press(imgui, ui, s, ui::keys::letter('N'), /*ctrl=*/true);
+  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
+  typeText(imgui, ui, s, "Live");
+  press(imgui, ui, s, ui::keys::kTab);
+  typeText(imgui, ui, s, (dir / "live").string());
+  const char* const dialog = "New viewing spot";
+  auto clickOn = [&](const char* label) {
+    const std::optional<ImVec2> at = locate(imgui, ui, s, dialog, label);
+    ASSERT_TRUE(at) << "no \"" << label << "\" in the dialog";
+    click(imgui, ui, s, *at);
+  };
+  clickOn("live camera + UDP sensor");
+  // The camera field holds "0" (device 0); clicked at its left end, Delete takes the 0.
+  clickOn("camera (0, /dev/video0 or a video file)");
+  press(imgui, ui, s, ui::keys::kDelete);
+  typeText(imgui, ui, s, video);
+  clickOn("Frame size from the camera");
+  clickOn("Create and open");
+  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
+  ASSERT_TRUE(s.isOpen());
+  EXPECT_EQ(s.files().project().source.kind, SourceKind::kLive);
+  EXPECT_EQ(s.files().project().source.live.camera, video);
+  EXPECT_EQ(s.site().camera.width, 352);
+  EXPECT_EQ(s.site().camera.height, 288);
+  EXPECT_NEAR(s.site().camera.hfovDeg(), 51.0, 1e-9);  // the field of view as it was
 }
 
 TEST(NewSpotDialog, AnImageOpenedOffersASpotAndOpenIsABrowser) {

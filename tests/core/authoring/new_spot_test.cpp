@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "core/authoring/authoring_session.h"
 #include "core/io/recording.h"
@@ -266,6 +267,37 @@ TEST(NewSpot, ARecordingGivesItsCamera) {
 
   spot.source.recordingPath = (dir / "none").string();
   EXPECT_NE(problemsIn(spot, SpotField::kSource).find("recording: "), std::string::npos);
+}
+
+// A live camera's frame size, read when asked: from a video file standing in for the device;
+// what is not a camera is refused with its name, a pipeline is not run.
+TEST(NewSpot, ALiveCamerasFrameSizeIsReadFromIt) {
+  TempDir dir;
+  const std::string video = (dir / "camera.avi").string();
+  {
+    cv::VideoWriter writer(video, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
+                           cv::Size(352, 288), /*isColor=*/false);
+    ASSERT_TRUE(writer.isOpened());
+    for (int i = 0; i < 3; ++i) writer.write(cv::Mat(288, 352, CV_8UC1, cv::Scalar(40 * i)));
+  }
+  const Result<FrameSizePx> size = liveCameraFrameSize(video);
+  ASSERT_TRUE(size) << size.why();
+  EXPECT_EQ(size->widthPx, 352);
+  EXPECT_EQ(size->heightPx, 288);
+
+  test::writeText(dir / "notes.txt", "not a video");
+  const Result<FrameSizePx> text = liveCameraFrameSize((dir / "notes.txt").string());
+  ASSERT_FALSE(text);
+  EXPECT_NE(text.why().find("notes.txt"), std::string::npos) << text.why();
+  const Result<FrameSizePx> missing = liveCameraFrameSize((dir / "none.avi").string());
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.why().find("none.avi"), std::string::npos) << missing.why();
+  const std::string marker = (dir / "ran").string();
+  const Result<FrameSizePx> pipeline =
+      liveCameraFrameSize("videotestsrc ! filesink location=" + marker);
+  ASSERT_FALSE(pipeline);
+  EXPECT_NE(pipeline.why().find("videotestsrc"), std::string::npos) << pipeline.why();
+  EXPECT_FALSE(fs::exists(marker));
 }
 
 // Opening an image or a recording folder offers a spot from it, not the site reader's
