@@ -165,11 +165,13 @@ const char* kindName(SourceKind kind) {
   return "simulator";
 }
 
-void readSimulator(Reader& r, const json& source, SimulatorSettings& s) {
+// `used`: the simulator is the source. Its panorama may be empty only when it is not (a spot
+// made on a recording or a live camera has none).
+void readSimulator(Reader& r, const json& source, bool used, SimulatorSettings& s) {
   const std::string ptr = "/source/simulator";
   const json* sim = r.object(source, "/source", "simulator", false);
   if (!sim) return;
-  r.text(*sim, ptr, "panorama", false, false, s.panorama);
+  r.text(*sim, ptr, "panorama", false, !used, s.panorama);
   if (const json* v = r.member(*sim, ptr, "sensor_profile", false)) {
     const std::vector<std::string> names = sensorProfileNames();
     if (!v->is_string()) {
@@ -254,7 +256,7 @@ void readSource(Reader& r, const json& doc, SourceSettings& source) {
       }
     }
   }
-  readSimulator(r, *s, source.simulator);
+  readSimulator(r, *s, source.kind == SourceKind::kSimulator, source.simulator);
   const bool recording = source.kind == SourceKind::kRecording;
   if (const json* rec = r.object(*s, "/source", "recording", recording)) {
     r.text(*rec, "/source/recording", "path", recording, !recording, source.recordingPath);

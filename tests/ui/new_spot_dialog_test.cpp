@@ -113,12 +113,14 @@ TEST(NewSpotDialog, FrameSizeFromTheLiveCamera) {
     click(imgui, ui, s, *at);
   };
   clickOn("live camera + UDP sensor");
-  // The camera field holds "0" (device 0); clicked at its left end, Delete takes the 0.
+  // The camera field holds "0" (device 0): clicked, the cursor is before or after it, so
+  // Backspace and Delete take it either way.
   clickOn("camera (0, /dev/video0 or a video file)");
+  press(imgui, ui, s, ui::keys::kBackspace);
   press(imgui, ui, s, ui::keys::kDelete);
   typeText(imgui, ui, s, video);
   clickOn("Frame size from the camera");
-  clickOn("Create and open");
+  press(imgui, ui, s, ui::keys::kEnter);
   for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
   ASSERT_TRUE(s.isOpen());
   EXPECT_EQ(s.files().project().source.kind, SourceKind::kLive);

@@ -284,6 +284,21 @@ TEST(NewSpot, ALiveCamerasFrameSizeIsReadFromIt) {
   ASSERT_TRUE(size) << size.why();
   EXPECT_EQ(size->widthPx, 352);
   EXPECT_EQ(size->heightPx, 288);
+  // A spot on it (no panorama: the simulator is not its source) is written and loads.
+  NewSpot spot = defaultNewSpot();
+  spot.name = "Live";
+  spot.folder = (dir / "live").string();
+  spot.source.kind = SourceKind::kLive;
+  spot.source.live.camera = video;
+  spot.camera.widthPx = size->widthPx;
+  spot.camera.heightPx = size->heightPx;
+  ASSERT_TRUE(spot.source.simulator.panorama.empty());
+  const Result<SpotFiles> files = writeNewSpot(spot, false);
+  ASSERT_TRUE(files) << files.why();
+  const Project project = loadProject(files->projectPath);
+  EXPECT_EQ(project.source.kind, SourceKind::kLive);
+  EXPECT_EQ(project.source.live.camera, video);
+  EXPECT_EQ(loadSite(files->sitePath).camera.width, 352);
 
   test::writeText(dir / "notes.txt", "not a video");
   const Result<FrameSizePx> text = liveCameraFrameSize((dir / "notes.txt").string());
@@ -291,7 +306,7 @@ TEST(NewSpot, ALiveCamerasFrameSizeIsReadFromIt) {
   EXPECT_NE(text.why().find("notes.txt"), std::string::npos) << text.why();
   const Result<FrameSizePx> missing = liveCameraFrameSize((dir / "none.avi").string());
   ASSERT_FALSE(missing);
-  EXPECT_NE(missing.why().find("none.avi"), std::string::npos) << missing.why();
+  EXPECT_NE(missing.why().find("no such file"), std::string::npos) << missing.why();
   const std::string marker = (dir / "ran").string();
   const Result<FrameSizePx> pipeline =
       liveCameraFrameSize("videotestsrc ! filesink location=" + marker);

@@ -251,6 +251,11 @@ TEST(ProjectFile, MalformedDocumentsNameThePointer) {
       {"unknown kind", [](json& d) { d["source"]["kind"] = "camera"; },
        "project.json: /source/kind: unknown source kind 'camera' (expected \"simulator\", "
        "\"recording\" or \"live\")"},
+      {"empty panorama for the simulator",
+       [](json& d) {
+         d["source"]["simulator"] = {{"panorama", ""}};
+       },
+       "project.json: /source/simulator/panorama: expected a non-empty string"},
       {"negative seed",
        [](json& d) {
          d["source"]["simulator"] = {{"seed", -1}};
