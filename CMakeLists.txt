@@ -33,6 +33,15 @@ if(VANTAGE_HAVE_FAST_LINKER)
   add_link_options(-fuse-ld=${VANTAGE_LINKER})
 endif()
 
+# vantage_shared_pch(<target> <headers...>): an object library that only builds a precompiled
+# header of <headers>, for targets with the same settings to take with REUSE_FROM (the caller
+# gives it those settings).
+function(vantage_shared_pch target)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${target}.cpp "// ${target}: a precompiled header only.\n")
+  add_library(${target} OBJECT ${CMAKE_CURRENT_BINARY_DIR}/${target}.cpp)
+  target_precompile_headers(${target} PRIVATE ${ARGN})
+endfunction()
+
 # Warnings (and sanitizers) travel on an interface target that every project target links.
 add_library(vantage_warnings INTERFACE)
 target_compile_options(vantage_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow

@@ -28,11 +28,8 @@ target_link_libraries(vantage-run PRIVATE vantage_runtime vantage_warnings CLI11
 # The tools share one precompiled header (CLI11, nlohmann-json and the libraries' headers),
 # built by an object library with their settings.
 if(VANTAGE_PRECOMPILED_HEADERS)
-  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tool_pch.cpp "// The tools' precompiled header.\n")
-  add_library(vantage_tool_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/tool_pch.cpp)
+  vantage_shared_pch(vantage_tool_pch <CLI/CLI.hpp> <nlohmann/json.hpp> ${VANTAGE_PCH_HEADERS})
   target_link_libraries(vantage_tool_pch PRIVATE vantage_core vantage_warnings CLI11::CLI11)
-  target_precompile_headers(vantage_tool_pch PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>
-                            ${VANTAGE_PCH_HEADERS})
   foreach(tool vantage-run vantage-track vantage-site vantage-sim vantage-sensor-send
           vantage-trace vantage-demo)
     target_precompile_headers(${tool} REUSE_FROM vantage_tool_pch)

@@ -22,11 +22,8 @@ endfunction()
 # headers: half of a typical test file's compile), built once by an object library with the
 # tests' settings; the precompiled header is only valid for files compiled with the same.
 if(VANTAGE_PRECOMPILED_HEADERS)
-  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp "// The tests' precompiled header.\n")
-  add_library(vantage_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
+  vantage_shared_pch(vantage_test_pch <gtest/gtest.h> <gmock/gmock.h> ${VANTAGE_PCH_HEADERS})
   vantage_test_settings(vantage_test_pch)
-  target_precompile_headers(vantage_test_pch PRIVATE <gtest/gtest.h> <gmock/gmock.h>
-                            ${VANTAGE_PCH_HEADERS})
 endif()
 
 # vantage_add_test(<layer> <name> <sources...>): one GoogleTest binary per unit, registered

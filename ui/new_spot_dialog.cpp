@@ -31,6 +31,16 @@ const BrowseFor kCameraFileFor{"camera-file",
                                ""};
 const BrowseFor kModelFor{"model", "A wireframe model (glTF)", {".gltf", ".glb"}, false, false, ""};
 
+// A message in the dialog, wrapped at its width: red for a problem, grey for a note.
+void drawMessage(const std::string& text, bool problem) {
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 680.0f);
+  if (problem)
+    ImGui::TextColored(kRed, "%s", displaySafe(text).c_str());
+  else
+    ImGui::TextDisabled("%s", displaySafe(text).c_str());
+  ImGui::PopTextWrapPos();
+}
+
 void copy(char* buf, size_t size, const std::string& text) {
   std::snprintf(buf, size, "%s", text.c_str());
 }
@@ -129,11 +139,7 @@ void NewSpotDialog::create(AuthoringSession& session, bool replaceExisting) {
 
 void NewSpotDialog::drawProblems(SpotField field) const {
   for (const SpotProblem& p : problems_)
-    if (p.field == field) {
-      ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 680.0f);
-      ImGui::TextColored(kRed, "%s", displaySafe(p.message).c_str());
-      ImGui::PopTextWrapPos();
-    }
+    if (p.field == field) drawMessage(p.message, /*problem=*/true);
 }
 
 const std::string& NewSpotDialog::cameraSummary() {
@@ -251,13 +257,7 @@ void NewSpotDialog::drawLiveFrameSize() {
       frameSizeNote_ = size.why();
     }
   }
-  if (frameSizeNote_.empty()) return;
-  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 680.0f);
-  if (frameSizeFailed_)
-    ImGui::TextColored(kRed, "%s", displaySafe(frameSizeNote_).c_str());
-  else
-    ImGui::TextDisabled("%s", displaySafe(frameSizeNote_).c_str());
-  ImGui::PopTextWrapPos();
+  if (!frameSizeNote_.empty()) drawMessage(frameSizeNote_, frameSizeFailed_);
 }
 
 void NewSpotDialog::drawModels(RememberedFolders& folders) {
@@ -305,11 +305,7 @@ void NewSpotDialog::draw(AuthoringSession& session) {
   drawModels(folders);
   ImGui::Separator();
 
-  if (!error_.empty()) {
-    ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 680.0f);
-    ImGui::TextColored(kRed, "%s", displaySafe(error_).c_str());
-    ImGui::PopTextWrapPos();
-  }
+  if (!error_.empty()) drawMessage(error_, /*problem=*/true);
   const bool browsing = browser_.isOpen();  // the keys below are the browser's then
   const bool chosen = browser_.draw(folders);
   if (chosen) summaryKey_.clear();

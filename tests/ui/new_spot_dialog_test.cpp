@@ -5,10 +5,9 @@
 #include <gtest/gtest.h>
 #include <imgui.h>
 
-#include <opencv2/videoio.hpp>
-
 #include "core/authoring/project_file.h"
 #include "core/site/site_file.h"
+#include "tests/core/camera_video_fixture.h"
 #include "tests/core/recording_fixture.h"
 #include "tests/ui/headless_imgui.h"
 
@@ -47,14 +46,19 @@ bool popupOpen(ui::VantageUi& ui, AuthoringSession& s, const char* name) {
   return open;
 }
 
+// Ctrl+N, as the operator opens the dialog, and its first frames.
+void openNewSpotDialog(HeadlessImGui& imgui, ui::VantageUi& ui, AuthoringSession& s) {
+  imgui.frame(ui, s);
+  press(imgui, ui, s, ui::keys::letter('N'), /*ctrl=*/true);
+  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
+}
+
 TEST(NewSpotDialog, KeyboardFillsTheDialogAndEnterCreatesTheSpot) {
   test::TempDir dir;
   AuthoringSession s(options());
   HeadlessImGui imgui;
   ui::VantageUi ui;
-  imgui.frame(ui, s);
-  press(imgui, ui, s, ui::keys::letter('N'), /*ctrl=*/true);
-  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
+  openNewSpotDialog(imgui, ui, s);
   EXPECT_TRUE(popupOpen(ui, s, "New viewing spot"));
 
   // Enter with nothing filled in: the problems are shown, nothing is written.
@@ -91,18 +95,11 @@ TEST(NewSpotDialog, KeyboardFillsTheDialogAndEnterCreatesTheSpot) {
 TEST(NewSpotDialog, FrameSizeFromTheLiveCamera) {
   test::TempDir dir;
   const std::string video = (dir / "camera.avi").string();
-  {
-    cv::VideoWriter writer(video, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
-                           cv::Size(352, 288), /*isColor=*/false);
-    ASSERT_TRUE(writer.isOpened());
-    for (int i = 0; i < 3; ++i) writer.write(cv::Mat(288, 352, CV_8UC1, cv::Scalar(40 * i)));
-  }
+  ASSERT_NO_FATAL_FAILURE(test::writeCameraVideo(video, 352, 288));
   AuthoringSession s(options());
   HeadlessImGui imgui;
   ui::VantageUi ui;
-  imgui.frame(ui, s);
-  press(imgui, ui, s, ui::keys::letter('N'), /*ctrl=*/true);
-  for (int i = 0; i < 3; ++i) imgui.frame(ui, s);
+  openNewSpotDialog(imgui, ui, s);
   typeText(imgui, ui, s, "Live");
   press(imgui, ui, s, ui::keys::kTab);
   typeText(imgui, ui, s, (dir / "live").string());

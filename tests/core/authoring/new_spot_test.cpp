@@ -6,13 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "core/authoring/authoring_session.h"
 #include "core/io/recording.h"
 #include "core/sensor/panorama.h"
 #include "core/site/site_file.h"
 #include "core/vision/wireframe.h"
+#include "tests/core/camera_video_fixture.h"
 #include "tests/core/recording_fixture.h"
 
 namespace vantage {
@@ -274,12 +274,7 @@ TEST(NewSpot, ARecordingGivesItsCamera) {
 TEST(NewSpot, ALiveCamerasFrameSizeIsReadFromIt) {
   TempDir dir;
   const std::string video = (dir / "camera.avi").string();
-  {
-    cv::VideoWriter writer(video, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
-                           cv::Size(352, 288), /*isColor=*/false);
-    ASSERT_TRUE(writer.isOpened());
-    for (int i = 0; i < 3; ++i) writer.write(cv::Mat(288, 352, CV_8UC1, cv::Scalar(40 * i)));
-  }
+  ASSERT_NO_FATAL_FAILURE(test::writeCameraVideo(video, 352, 288));
   const Result<FrameSizePx> size = liveCameraFrameSize(video);
   ASSERT_TRUE(size) << size.why();
   EXPECT_EQ(size->widthPx, 352);
