@@ -19,12 +19,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/authoring/authoring_session.h"
+#include "core/math/rotation.h"
 #include "core/util/message_text.h"
 #include "ui/frame_texture.h"
 #include "ui/landmark_thumbnails.h"
@@ -103,6 +106,26 @@ WindowState* stateOf(GLFWwindow* w) {
   return static_cast<WindowState*>(glfwGetWindowUserPointer(w));
 }
 
+// Beside each F12 screenshot: the shown frame, where image pixel (-0.5, -0.5) is on screen
+// and the screen px per image px (as --ready-file), then, with the simulator, the frame's
+// true roll, pitch and azimuth (deg): what a script needs to click on what the shot shows;
+// once calibrated, the calibrated sensor's three angles after them.
+void writeShotState(const vantage::AuthoringSession& session, vantage::ui::VantageUi& ui,
+                    const std::string& path) {
+  std::ofstream out(path);
+  out << session.source().frameIndex() << " " << ui.view().imageMinPx.x << " "
+      << ui.view().imageMinPx.y << " " << ui.view().imageScale;
+  auto angles = [&out](const std::optional<vantage::Mat3>& R) {
+    const vantage::EulerZXY e = vantage::toEuler(*R);
+    out << std::setprecision(12) << " " << e.rollDeg << " " << e.pitchDeg << " " << e.azimuthDeg;
+  };
+  const std::optional<vantage::Mat3> truth = session.source().frameTruthR_VW();
+  if (truth) angles(truth);
+  if (const std::optional<vantage::Mat3> R = session.calibration().calibratedR_VW(); R && truth)
+    angles(R);
+  out << "\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -119,7 +142,9 @@ int main(int argc, char** argv) {
                  "write this file once the first source frame is shown (for scripted runs)");
   std::string shotPrefix;
   app.add_option("--shot-prefix", shotPrefix,
-                 "F12 saves the window as PREFIX-1.png, PREFIX-2.png... (for documentation)");
+                 "F12 saves the window as PREFIX-1.png, PREFIX-2.png... (for documentation), with "
+                 "PREFIX-N.txt: the frame, where the image is drawn and, with the simulator, the "
+                 "frame's true roll, pitch and azimuth");
   std::string cameraPipeline;
   app.add_option("--allow-camera-pipeline", cameraPipeline,
                  "let a live camera be this exact GStreamer pipeline or URL, which can run any "
@@ -238,7 +263,10 @@ int main(int argc, char** argv) {
 
     if (shotRequested) {
       const std::string path = shotPrefix + "-" + std::to_string(++shotsTaken) + ".png";
-      if (saveScreenshot(w, h, path)) std::printf("vantage: saved %s\n", path.c_str());
+      if (saveScreenshot(w, h, path)) {
+        std::printf("vantage: saved %s\n", path.c_str());
+        writeShotState(session, ui, shotPrefix + "-" + std::to_string(shotsTaken) + ".txt");
+      }
       std::fflush(stdout);
     }
     if (hasFrame) {

@@ -71,6 +71,8 @@ add_library(vantage_runtime SHARED
   vision/traced_wireframe.h
   vision/wireframe.cpp
   vision/wireframe.h
+  vision/view_registration.cpp
+  vision/view_registration.h
   vision/wireframe_alignment.cpp
   vision/wireframe_alignment.h
   runtime/drift_compensator.cpp

@@ -45,10 +45,18 @@ void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
     ImGui::PopStyleColor();
   } else {
     const EulerZXY e = toEuler(*R);
-    ImGui::Text(
-        "at %s: azimuth %.2f, pitch %.2f, roll %.2f deg",
-        session.calibration().calibratedR_VW() ? "the calibrated sensor" : "the manual head",
-        e.azimuthDeg, e.pitchDeg, e.rollDeg);
+    const ViewRegistration* reg = trace.registration();
+    const char* source =
+        session.calibration().calibratedR_VW() ? "the calibrated sensor" : "the manual head";
+    ImGui::Text("at %s: azimuth %.2f, pitch %.2f, roll %.2f deg",
+                reg && reg->ok ? "the traced edges" : source, e.azimuthDeg, e.pitchDeg, e.rollDeg);
+    if (reg && reg->ok) {
+      ImGui::TextWrapped(
+          "registered to %d segments snapped before: %.2f deg from %s (rms %.3f deg)", reg->circles,
+          reg->correctionDeg, source, reg->rmsDeg);
+    } else if (reg) {
+      ImGui::TextDisabled("%s", reg->why.c_str());
+    }
   }
   ImGui::TextWrapped(
       "Click along a building edge; Enter or a double click ends the polyline, Backspace "

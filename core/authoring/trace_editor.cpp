@@ -81,6 +81,17 @@ TraceEditor::TraceEditor(DocumentFiles& files, const SourceFeed& feed,
     : files_(files), feed_(feed), calibration_(calibration), setup_(setup) {}
 
 Result<Mat3> TraceEditor::viewR_VW() const {
+  if (const ViewRegistration* r = registration(); r && r->ok) return r->R_VW;
+  return sensorR_VW();
+}
+
+const ViewRegistration* TraceEditor::registration() const {
+  if (registeredSerial_ == 0 || !feed_.hasFrame() || feed_.frameSerial() != registeredSerial_)
+    return nullptr;
+  return &registration_;
+}
+
+Result<Mat3> TraceEditor::sensorR_VW() const {
   if (const std::optional<Mat3> R = calibration_.calibratedR_VW()) return *R;
   if (feed_.manualHead())
     if (const std::optional<Mat3> R = feed_.frameTruthR_VW()) return *R;
@@ -256,7 +267,8 @@ TraceEditor::SegmentKey TraceEditor::keyOf(const Vec3& a, const Vec3& b) {
 void TraceEditor::update() {
   if (!mode_ || !feed_.hasFrame() || feed_.frameImage().empty()) return;
   const uint64_t serial = feed_.frameSerial();
-  // The segments now, those without a fit first, then the oldest fits.
+  // The segments now: those not snapped yet (no fit, not seen or not fitted, or to be fitted
+  // again), the oldest tries first.
   std::vector<std::pair<uint64_t, std::pair<Vec3, Vec3>>> stale;
   std::map<SegmentKey, SegmentFit> kept;
   for (const TracePolyline& p : state_.polylines) {
@@ -265,17 +277,20 @@ void TraceEditor::update() {
       const auto it = fits_.find(key);
       if (it != fits_.end()) kept[key] = it->second;  // segments edited away drop theirs
       const uint64_t fittedOn = it == fits_.end() ? 0 : it->second.frameSerial;
-      if (fittedOn != serial) stale.push_back({fittedOn, {p.verticesW[i], p.verticesW[i + 1]}});
+      const bool snappedBefore = it != fits_.end() && it->second.fit.ok && fittedOn != 0;
+      if (!snappedBefore && fittedOn != serial)
+        stale.push_back({fittedOn, {p.verticesW[i], p.verticesW[i + 1]}});
     }
   }
   fits_ = std::move(kept);
-  if (stale.empty()) return;
-  const Result<Mat3> R = viewR_VW();
-  if (!R) return;
   const cv::Mat& frame = feed_.frameImage();
   if (frame.type() != CV_8UC1 || frame.cols != files_.site().camera.width ||
       frame.rows != files_.site().camera.height)
     return;
+  if (registeredSerial_ != serial) registerFrame(serial);
+  if (stale.empty()) return;
+  const Result<Mat3> R = viewR_VW();
+  if (!R) return;
   std::stable_sort(stale.begin(), stale.end(),
                    [](const auto& x, const auto& y) { return x.first < y.first; });
   const CameraFrameSampler sampler(frame, files_.site().camera, *R);
@@ -289,6 +304,40 @@ void TraceEditor::update() {
     if (fit.tried > 0 || !fittedBefore) entry.fit = fit;
     entry.frameSerial = serial;
   }
+}
+
+void TraceEditor::registerFrame(uint64_t serial) {
+  registeredSerial_ = serial;
+  registration_ = ViewRegistration{};
+  const Result<Mat3> R0 = sensorR_VW();
+  if (!R0) {
+    registration_.why = R0.why();
+    return;
+  }
+  registration_.R_VW = *R0;
+  // The segments snapped on other frames, fitted again here through the sensor's
+  // orientation: where the frame sees the circles they were snapped to.
+  const CameraFrameSampler sampler(feed_.frameImage(), files_.site().camera, *R0);
+  std::vector<CircleObservation> seen;
+  size_t tried = 0;
+  for (const TracePolyline& p : state_.polylines) {
+    for (size_t i = 0; i + 1 < p.verticesW.size() && tried < kRegistrationFits; ++i) {
+      const auto it = fits_.find(keyOf(p.verticesW[i], p.verticesW[i + 1]));
+      if (it == fits_.end() || !it->second.fit.ok || it->second.frameSerial == 0 ||
+          it->second.frameSerial == serial)
+        continue;
+      const GreatCircleFit here =
+          fitGreatCircleEdge(sampler, p.verticesW[i], p.verticesW[i + 1], fitOptions_);
+      if (here.tried == 0) continue;  // not in view
+      ++tried;
+      if (here.ok) seen.push_back({it->second.fit.normal, here.normal, double(here.inliers)});
+    }
+  }
+  if (tried == 0) {
+    registration_.why = "no segment snapped on another frame is in view";
+    return;
+  }
+  registration_ = registerView(*R0, seen);
 }
 
 GreatCircleFit TraceEditor::fitOf(int polyline, int segment) const {

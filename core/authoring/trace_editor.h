@@ -2,8 +2,9 @@
 // spot that has none, traced on the shown frame. Each click is a world direction (through
 // the camera at the view's orientation: calibrated, or the manual head's); clicks make
 // polylines along building edges; each segment snaps to the image edge under it
-// (core/vision/great_circle_edge.h, as vantage-trace refine does on a panorama), refitted
-// live on the shown frame; the polylines at their distances make a glTF model saved into
+// (core/vision/great_circle_edge.h, as vantage-trace refine does on a panorama) on the
+// frame it is traced on, and later frames are registered to the snapped segments
+// (core/vision/view_registration.h); the polylines at their distances make a glTF model saved into
 // the spot's folder and added to its models. Every edit is a command on the site document's
 // undo stack, so Ctrl+Z undoes a traced vertex as it undoes a landmark.
 #pragma once
@@ -22,6 +23,7 @@
 #include "core/authoring/site_setup.h"
 #include "core/authoring/source_feed.h"
 #include "core/vision/great_circle_edge.h"
+#include "core/vision/view_registration.h"
 #include "core/vision/wireframe.h"
 
 namespace vantage {
@@ -66,9 +68,15 @@ class TraceEditor {
   bool mode() const { return mode_; }
   void setMode(bool on) { mode_ = on; }
 
-  // The orientation clicks are taken at: the calibrated sensor at the shown frame, else the
-  // simulator's manual head; why neither is there otherwise.
+  // The orientation clicks are taken at and the trace is drawn at: the calibrated sensor at
+  // the shown frame, else the simulator's manual head; why neither is there otherwise. Once
+  // segments traced on earlier frames are seen again, the shown frame is registered to them
+  // (their circles fitted in it, registerView) and this is the registered orientation, so
+  // that the sensor's tilt and mounting errors at a turned view do not go into the model.
   Result<Mat3> viewR_VW() const;
+  // The shown frame's registration to the traced segments (update() makes it); nullptr
+  // before update() ran on this frame or when it had nothing to register to.
+  const ViewRegistration* registration() const;
 
   const TraceState& state() const { return state_; }
   // The distance new polylines get (metres, > 0).
@@ -105,12 +113,15 @@ class TraceEditor {
   void select(std::optional<TraceVertex> v) { selected_ = v; }
 
   // --- the snap
-  // In Trace mode: refits segments on the shown frame, those without a fit (new, edited)
-  // first, then those fitted on older frames, at most kFitsPerUpdate at a time so that the
-  // frame loop stays quick with many segments (a fit of a 400 px segment takes about 0.4 ms
-  // on a 2-core VM); a segment not in view keeps its last fit. The session calls it after
-  // every frame.
+  // In Trace mode, on each new shown frame: registers the frame to the segments snapped on
+  // earlier frames (at most kRegistrationFits of them fitted again here), then fits the
+  // segments not snapped yet (new, edited, not seen or not fitted before, or after a change
+  // of the snap's settings) at viewR_VW(), at most kFitsPerUpdate at a time so that the
+  // frame loop stays quick (a fit of a 400 px segment takes about 0.4 ms on a 2-core VM). A
+  // snapped segment keeps its fit: its edge is where it was traced, and later frames are
+  // registered to it rather than it to them. The session calls it after every frame.
   static constexpr size_t kFitsPerUpdate = 12;
+  static constexpr size_t kRegistrationFits = 8;
   void update();
   // The last fit of segment s of polyline p (from vertex s to s + 1).
   GreatCircleFit fitOf(int polyline, int segment) const;
@@ -150,6 +161,8 @@ class TraceEditor {
   using SegmentKey = std::array<double, 6>;
   void apply(TraceState next, std::string description, std::string mergeKey = "");
   Result<Vec3> directionAt(const Vec2& pixel) const;
+  Result<Mat3> sensorR_VW() const;  // the calibrated sensor's or the manual head's
+  void registerFrame(uint64_t serial);
   static SegmentKey keyOf(const Vec3& a, const Vec3& b);
 
   DocumentFiles& files_;
@@ -169,6 +182,8 @@ class TraceEditor {
     uint64_t frameSerial = 0;
   };
   std::map<SegmentKey, SegmentFit> fits_;
+  ViewRegistration registration_;
+  uint64_t registeredSerial_ = 0;      // the frame registration_ is of; 0: none
   std::vector<std::string> ownPaths_;  // model files this trace wrote or loaded
   TraceState savedState_;              // as last saved or loaded
   std::string savedName_;

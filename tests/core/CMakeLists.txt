@@ -41,6 +41,7 @@ vantage_add_test(core/vision great_circle_edge vision/great_circle_edge_test.cpp
 vantage_add_test(core/vision landmark vision/landmark_test.cpp)
 vantage_add_test(core/vision template_matcher vision/template_matcher_test.cpp)
 vantage_add_test(core/vision wireframe vision/wireframe_test.cpp)
+vantage_add_test(core/vision view_registration vision/view_registration_test.cpp)
 vantage_add_test(core/vision wireframe_alignment vision/wireframe_alignment_test.cpp)
 vantage_add_test(core/vision ready_models vision/ready_models_test.cpp)
 

@@ -43,6 +43,15 @@ if(XVFB_RUN AND XDOTOOL)
                    $<TARGET_FILE:vantage_window_check> ${VANTAGE_DATA_DIR}/courtyard.exr)
   set_tests_properties(gui/vantage_new_spot PROPERTIES ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1"
                        TIMEOUT 120)
+  # A whole new viewing spot on the courtyard: new, calibrate, trace, refine, landmarks, export.
+  add_test(NAME gui/vantage_courtyard_walkthrough
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash
+                   ${CMAKE_CURRENT_SOURCE_DIR}/vantage_courtyard_walkthrough_test.sh
+                   $<TARGET_FILE:vantage> $<TARGET_FILE:vantage_window_check>
+                   $<TARGET_FILE:vantage-site> $<TARGET_FILE:vantage-track>
+                   $<TARGET_FILE:vantage-trace> ${VANTAGE_DATA_DIR}/courtyard.exr)
+  set_tests_properties(gui/vantage_courtyard_walkthrough PROPERTIES
+                       ENVIRONMENT "OPENCV_IO_ENABLE_OPENEXR=1" TIMEOUT 400)
   # The Site panel: the camera's field of view typed, a model added, saved.
   add_test(NAME gui/vantage_site_panel
            COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" bash

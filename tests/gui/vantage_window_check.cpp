@@ -9,8 +9,9 @@
 //                          theta_SV is within BOUND deg of the truth of the same simulator;
 //                          phi_SV, psi_SV within 0.1 deg and theta_TW by eq. (11)
 //   screenshot PNG         not blank, and overlay-coloured (magenta) pixels present
-//   corners DIR N          up to N strong, well spread corners of the hold's first frame
-//                          ("x y" per line; clicks in the tool snap to them)
+//   corners DIR N [ROLL PITCH AZIMUTH]  up to N strong, well spread corners of the hold's
+//                          first frame, or of the view at that orientation ("x y" per line;
+//                          clicks in the tool snap to them)
 //   mounting DIR           the simulator's true mounting of the project's seed:
 //                          "ROLL PITCH AZIMUTH THETA_TW THETA_SV PANORAMA"
 //   landmarks SITE MIN     the site validates, is calibrated and has >= MIN enabled landmarks
@@ -36,6 +37,10 @@
 //   tracechain DIR N       a chain of N connected segments of DIR's models, long and turning
 //                          at each vertex, as seen in the hold's first frame: its N + 1
 //                          vertices ("x y" per line, 1.5 px off: where an operator clicks)
+//   outline DIR MODEL STATE [ROLL PITCH AZIMUTH]  MODEL's edges seen in the hold's first
+//                          frame (or at that orientation) as an operator clicks them in Trace
+//                          mode: "x y" per click (1.5 px off), a blank line after each
+//                          polyline; STATE keeps what earlier views traced
 //   traced DIR NAME N      what Trace mode saved: DIR/project.json lists NAME.gltf, whose
 //                          first N segments run along that chain at 100 m, each corner within
 //                          0.1 deg of the model's, each end within 0.1 deg of its edge
@@ -45,6 +50,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -56,6 +62,7 @@
 #include "core/authoring/model_placement.h"
 #include "core/authoring/project_file.h"
 #include "core/authoring/project_source.h"
+#include "core/sensor/panorama.h"
 #include "core/sensor/sensor_calibration.h"
 #include "core/sim/simulator.h"
 #include "core/site/site_file.h"
@@ -181,10 +188,20 @@ Simulator projectSimulator(const std::string& dir, double durationSec) {
   return Simulator(o);
 }
 
-int corners(const std::string& dir, int count) {
+int corners(const std::string& dir, int count, const std::optional<EulerZXY>& at = std::nullopt) {
   Simulator sim = projectSimulator(dir, 1.0);
   SourceStep step;
   if (!sim.next(step)) return fail("the simulator gave no frame");
+  if (at) {
+    // The panorama seen at `at` (a screenshot's state) through the site's camera.
+    const std::string projectPath = dir + "/project.json";
+    const Project project = loadProject(projectPath);
+    const Site site = loadSite(resolveProjectPath(projectPath, project.sitePath));
+    const PanoramaCamera view(std::make_shared<const Panorama>(Panorama::load(
+                                  findPanorama(project.source.simulator.panorama, projectPath))),
+                              site.camera);
+    step.image = view.render(fromEuler(at->rollDeg, at->pitchDeg, at->azimuthDeg));
+  }
   // Away from the border by the template, the search window and a margin.
   constexpr int kMargin = 70;
   cv::Mat mask = cv::Mat::zeros(step.image.size(), CV_8UC1);
@@ -270,6 +287,143 @@ int tracechain(const std::string& dir, int count) {
     std::printf("%.1f %.1f\n", px.x(), px.y());
   }
   return 0;
+}
+
+// MODEL's edges as an operator traces them on the hold's first frame of DIR's project, or
+// on a view at `at` (roll, pitch, azimuth: a screenshot's state): the part of each segment
+// seen 30 px inside the image (40 px long or more), joined into polylines where segments
+// meet at a turn of 15 deg or more (a corner the snap can find). No click lands within 12 px
+// of another's (the tool would select that vertex instead): such an end is moved 15 px
+// along its segment. STATE keeps the segments and clicks of earlier views ("s INDEX",
+// "v X Y Z"), which are left out, and gets this view's. "x y" per click, 1.5 px off; a blank
+// line ends each polyline.
+int outline(const std::string& dir, const std::string& modelPath, const std::string& statePath,
+            const std::optional<EulerZXY>& at) {
+  const std::string projectPath = dir + "/project.json";
+  const Project project = loadProject(projectPath);
+  const Site site = loadSite(resolveProjectPath(projectPath, project.sitePath));
+  Simulator sim = projectSimulator(dir, 1.0);
+  SourceStep step;
+  if (!sim.next(step) || !step.truth) return fail("the simulator gave no frame");
+  const Mat3 R_VW = at ? fromEuler(at->rollDeg, at->pitchDeg, at->azimuthDeg)
+                       : Mat3(step.truth->R_VW.toRotationMatrix());
+  const PinholeCamera camera(site.camera);
+  std::vector<int> tracedBefore;
+  std::vector<Vec3> clickedBefore;
+  {
+    std::ifstream in(statePath);
+    std::string kind;
+    while (in >> kind) {
+      if (kind == "s") {
+        int i = 0;
+        in >> i;
+        tracedBefore.push_back(i);
+      } else {
+        Vec3 v;
+        in >> v.x() >> v.y() >> v.z();
+        clickedBefore.push_back(v);
+      }
+    }
+  }
+  auto pixelOf = [&](const Vec3& pW) -> std::optional<Vec2> {
+    const Projection p = camera.project(R_VW * (pW - site.viewpointW));
+    if (!p.inImage() || !camera.isInside(p.pixel, 30.0)) return std::nullopt;
+    return p.pixel;
+  };
+  // Each segment's longest run in view, and whether it reaches each end of the segment.
+  struct Piece {
+    Vec3 a, b;
+    bool aEnd = false, bEnd = false, used = false;
+    int index = 0;
+  };
+  std::vector<Piece> pieces;
+  constexpr int kSamples = 200;
+  const Wireframe model = loadWireframe(modelPath);
+  for (int index = 0; index < static_cast<int>(model.segments.size()); ++index) {
+    if (std::count(tracedBefore.begin(), tracedBefore.end(), index)) continue;
+    const WireframeSegment& s = model.segments[static_cast<size_t>(index)];
+    int bestFrom = -1, bestTo = -1, from = -1;
+    for (int i = 0; i <= kSamples; ++i) {
+      const bool seen = pixelOf(s.aW + (s.bW - s.aW) * (double(i) / kSamples)).has_value();
+      if (seen && from < 0) from = i;
+      if (from >= 0 && (!seen || i == kSamples)) {
+        const int to = seen ? i : i - 1;
+        if (to - from > bestTo - bestFrom) bestFrom = from, bestTo = to;
+        from = -1;
+      }
+    }
+    if (bestFrom < 0) continue;
+    Piece p{s.aW + (s.bW - s.aW) * (double(bestFrom) / kSamples),
+            s.aW + (s.bW - s.aW) * (double(bestTo) / kSamples),
+            bestFrom == 0,
+            bestTo == kSamples,
+            false,
+            index};
+    if ((*pixelOf(p.b) - *pixelOf(p.a)).norm() >= 40.0) pieces.push_back(p);
+  }
+  auto turnsAt = [&](const Vec3& before, const Vec3& corner, const Vec3& after) {
+    const Vec2 u = (*pixelOf(corner) - *pixelOf(before)).normalized();
+    const Vec2 v = (*pixelOf(after) - *pixelOf(corner)).normalized();
+    return std::abs(u.x() * v.y() - u.y() * v.x()) >= std::sin(15.0 * kPi / 180);
+  };
+  std::vector<std::vector<Vec3>> polylines;
+  std::vector<std::vector<int>> lineSegments;
+  for (Piece& start : pieces) {
+    if (start.used) continue;
+    start.used = true;
+    std::vector<Vec3> line = {start.a, start.b};
+    std::vector<int> indices = {start.index};
+    bool tailIsEnd = start.bEnd;
+    // Onwards from the last vertex while a segment leaves it.
+    while (tailIsEnd) {
+      tailIsEnd = false;
+      for (Piece& next : pieces) {
+        if (next.used) continue;
+        const bool forward = next.aEnd && (next.a - line.back()).norm() < 1e-3;
+        const bool backward = next.bEnd && (next.b - line.back()).norm() < 1e-3;
+        if (!forward && !backward) continue;
+        const Vec3 far = forward ? next.b : next.a;
+        if (!turnsAt(line[line.size() - 2], line.back(), far)) continue;
+        next.used = true;
+        line.push_back(far);
+        indices.push_back(next.index);
+        tailIsEnd = forward ? next.bEnd : next.aEnd;
+        break;
+      }
+    }
+    polylines.push_back(line);
+    lineSegments.push_back(indices);
+  }
+  std::vector<Vec2> clicked;
+  for (const Vec3& v : clickedBefore)
+    if (const std::optional<Vec2> px = pixelOf(v)) clicked.push_back(*px);
+  std::ofstream state(statePath, std::ios::app);
+  int segments = 0;
+  for (size_t l = 0; l < polylines.size(); ++l) {
+    std::vector<Vec3>& line = polylines[l];
+    for (size_t k : {size_t{0}, line.size() - 1}) {
+      const Vec3 inward = line[k == 0 ? 1 : k - 1];
+      for (const Vec2& c : clicked) {
+        if ((*pixelOf(line[k]) - c).norm() >= 12.0) continue;
+        const double lengthPx = (*pixelOf(inward) - *pixelOf(line[k])).norm();
+        line[k] += (inward - line[k]) * (15.0 / lengthPx);
+        break;
+      }
+    }
+    if (line.size() == 2 && (*pixelOf(line[1]) - *pixelOf(line[0])).norm() < 40.0) continue;
+    for (int i : lineSegments[l]) state << "s " << i << "\n";
+    for (const Vec3& v : line) {
+      const Vec2 px = *pixelOf(v);
+      clicked.push_back(px);
+      state << std::setprecision(12) << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+      std::printf("%.1f %.1f\n", px.x() + 1.5, px.y() - 1.0);
+    }
+    std::printf("\n");
+    segments += static_cast<int>(line.size()) - 1;
+  }
+  std::fprintf(stderr, "%s: %d segments in %zu polylines seen in the view\n", modelPath.c_str(),
+               segments, polylines.size());
+  return segments > 0 ? 0 : fail("no segment of " + modelPath + " is seen in the view");
 }
 
 int traced(const std::string& dir, const std::string& name, int count) {
@@ -586,8 +740,15 @@ int main(int argc, char** argv) {
     if (cmd == "refined" && argc == 4) return refined(argv[2], std::stod(argv[3]));
     if (cmd == "screenshot" && argc == 3) return screenshot(argv[2]);
     if (cmd == "corners" && argc == 4) return corners(argv[2], std::stoi(argv[3]));
+    if (cmd == "corners" && argc == 7)
+      return corners(argv[2], std::stoi(argv[3]),
+                     EulerZXY{std::stod(argv[4]), std::stod(argv[5]), std::stod(argv[6])});
     if (cmd == "mounting" && argc == 3) return mounting(argv[2]);
     if (cmd == "tracechain" && argc == 4) return tracechain(argv[2], std::stoi(argv[3]));
+    if (cmd == "outline" && argc == 5) return outline(argv[2], argv[3], argv[4], std::nullopt);
+    if (cmd == "outline" && argc == 8)
+      return outline(argv[2], argv[3], argv[4],
+                     EulerZXY{std::stod(argv[5]), std::stod(argv[6]), std::stod(argv[7])});
     if (cmd == "traced" && argc == 5) return traced(argv[2], argv[3], std::stoi(argv[4]));
     if (cmd == "landmarks" && argc == 4) return landmarks(argv[2], std::stoi(argv[3]));
     if (cmd == "track" && argc == 5) return track(argv[2], std::stod(argv[3]), std::stod(argv[4]));

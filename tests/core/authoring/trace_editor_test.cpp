@@ -14,6 +14,7 @@
 #include "core/site/site_file.h"
 #include "core/util/sha256.h"
 #include "core/vision/wireframe.h"
+#include "tests/core/authoring/manual_head_fixture.h"
 #include "tests/core/demo_project_fixture.h"
 
 namespace vantage {
@@ -422,6 +423,67 @@ TEST(TraceEditor, ABareSiteKeepsTheTracedModelInItsSiteFile) {
   EXPECT_EQ(s.wireframes().fileModel(0)->segments.size(), 3u);
   ASSERT_TRUE(s.trySave());
   EXPECT_TRUE(validateSite(sitePath).empty());
+}
+
+}  // namespace
+}  // namespace vantage
+
+namespace vantage {
+namespace {
+
+// A view turned away from where tracing began is registered to the segments snapped there:
+// calibrated at the facade with theta_SV 2 deg off, the sensor is wrong once the head
+// pitches and rolls, and the trace is not.
+TEST(TraceEditor, ATurnedViewIsRegisteredToTheSegmentsSnappedBefore) {
+  FacadeSpot spot;
+  AuthoringSession& s = spot.session;
+  TraceEditor& trace = s.trace();
+  test::stepFrames(s, 3);
+  ASSERT_TRUE(s.calibration().capture());
+  s.calibration().setThetaSV(s.site().calibration.thetaSVDeg + 2.0);
+  trace.setMode(true);
+  spot.R_VW = *s.source().frameTruthR_VW();
+  const Vec2 offPx[3] = {Vec2(1.5, -15.0), Vec2(-1.6, 1.8), Vec2(2.0, -1.4)};
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(i)) + offPx[i]));
+  ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(3)) + Vec2(-1.2, -15.0)));
+  ASSERT_TRUE(trace.endPolyline());
+  trace.update();
+  ASSERT_EQ(trace.fittedCount(), 3u);
+  const std::vector<Vec3> before = trace.snapped(0);
+
+  test::HeadPose at;
+  test::turnHeadTo(s, at, {4.0, 6.0, 5.0}, 3);
+  spot.R_VW = *s.source().frameTruthR_VW();
+  const double sensorOffDeg = radToDeg(
+      Eigen::AngleAxisd(*s.calibration().calibratedR_VW() * spot.R_VW.transpose()).angle());
+  trace.update();
+  const ViewRegistration* r = trace.registration();
+  ASSERT_NE(r, nullptr);
+  ASSERT_TRUE(r->ok) << r->why;
+  EXPECT_EQ(r->axes, 3);
+  EXPECT_EQ(r->circles, 3);
+  const double tracedOffDeg =
+      radToDeg(Eigen::AngleAxisd(*trace.viewR_VW() * spot.R_VW.transpose()).angle());
+  std::printf("turned view: the sensor %.3f deg off, registered %.4f deg off (rms %.4f deg)\n",
+              sensorOffDeg, tracedOffDeg, r->rmsDeg);
+  EXPECT_GT(sensorOffDeg, 0.15);  // what the registration has to correct
+  EXPECT_LT(tracedOffDeg, 0.03);
+  // The snapped segments keep the fits of the frame they were traced on.
+  const std::vector<Vec3> after = trace.snapped(0);
+  for (size_t i = 0; i < before.size(); ++i) EXPECT_LT(angleDeg(before[i], after[i]), 1e-9);
+
+  // The bottom edge clicked here lands on the facade's bottom corners.
+  ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(0)) + Vec2(3, 1)));
+  ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(3)) + Vec2(-3, 1)));
+  ASSERT_TRUE(trace.endPolyline());
+  trace.update();
+  ASSERT_TRUE(trace.fitOf(1, 0).ok) << trace.fitOf(1, 0).why;
+  const Vec3 normal = facadeCornerW(0).cross(facadeCornerW(3)).normalized();
+  for (const Vec3& v : trace.snapped(1)) {
+    const double offDeg = std::abs(90.0 - angleDeg(v, normal));
+    std::printf("bottom edge vertex %.4f deg off the edge\n", offDeg);
+    EXPECT_LT(offDeg, 0.03);
+  }
 }
 
 }  // namespace
