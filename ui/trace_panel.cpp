@@ -46,8 +46,9 @@ void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
   } else {
     const EulerZXY e = toEuler(*R);
     const ViewRegistration* reg = trace.registration();
-    const char* source =
-        session.calibration().calibratedR_VW() ? "the calibrated sensor" : "the manual head";
+    const char* source = trace.typedOrientation()                 ? "the typed orientation"
+                         : session.calibration().calibratedR_VW() ? "the calibrated sensor"
+                                                                  : "the manual head";
     ImGui::Text("at %s: azimuth %.2f, pitch %.2f, roll %.2f deg",
                 reg && reg->ok ? "the traced edges" : source, e.azimuthDeg, e.pitchDeg, e.rollDeg);
     if (reg && reg->ok) {
@@ -57,6 +58,22 @@ void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
     } else if (reg) {
       ImGui::TextDisabled("%s", reg->why.c_str());
     }
+  }
+  // A typed orientation: for a frame with no sensor, or before calibrating.
+  bool typed = trace.typedOrientation().has_value();
+  if (ImGui::Checkbox("typed orientation", &typed)) {
+    EulerZXY start;
+    if (R) start = toEuler(*R);  // from where the view is now
+    session.messages().check(trace.setTypedOrientation(typed ? std::optional(start) : std::nullopt),
+                             "typed orientation");
+  }
+  if (const std::optional<EulerZXY> t = trace.typedOrientation()) {
+    double angles[3] = {t->rollDeg, t->pitchDeg, t->azimuthDeg};
+    ImGui::SetNextItemWidth(240);
+    if (ImGui::InputScalarN("roll pitch azimuth (deg)", ImGuiDataType_Double, angles, 3, nullptr,
+                            nullptr, "%.2f"))
+      session.messages().check(trace.setTypedOrientation(EulerZXY{angles[0], angles[1], angles[2]}),
+                               "typed orientation");
   }
   ImGui::TextWrapped(
       "Click along a building edge; Enter or a double click ends the polyline, Backspace "
@@ -85,9 +102,18 @@ void TracePanel::draw(AuthoringSession& session, ImVec2 pos, ImVec2 size) {
     ImGui::Text("%zu: %zu vertices%s", p + 1, line.verticesW.size(),
                 state.open == pi ? " (tracing)" : "");
     ImGui::SameLine();
+    // Where the edge lies: at a distance, on the ground below the eye, on a facade.
+    int surface = static_cast<int>(line.surface);
+    ImGui::SetNextItemWidth(95);
+    if (ImGui::Combo("##surface", &surface, "at\0ground, eye\0facade at\0"))
+      session.messages().check(trace.setSurface(pi, static_cast<TraceSurface>(surface)), "surface");
+    ImGui::SameLine();
     double distance = line.distanceM;
-    ImGui::SetNextItemWidth(110);
-    if (ImGui::InputDouble("m##distance", &distance, 10.0, 100.0, "%.1f"))
+    ImGui::SetNextItemWidth(100);
+    if (ImGui::InputDouble(
+            line.surface == TraceSurface::kGround ? "m above##distance" : "m##distance", &distance,
+            line.surface == TraceSurface::kGround ? 0.1 : 10.0,
+            line.surface == TraceSurface::kGround ? 1.0 : 100.0, "%.1f"))
       session.messages().check(trace.setDistanceM(pi, distance), "distance");
     ImGui::SameLine();
     if (ImGui::SmallButton("delete")) remove = pi;

@@ -91,7 +91,19 @@ const ViewRegistration* TraceEditor::registration() const {
   return &registration_;
 }
 
+Status TraceEditor::setTypedOrientation(const std::optional<EulerZXY>& typed) {
+  if (typed && (!std::isfinite(typed->rollDeg) || !std::isfinite(typed->pitchDeg) ||
+                !std::isfinite(typed->azimuthDeg) || std::abs(typed->pitchDeg) >= 90.0))
+    return Failure{
+        "the typed orientation must be finite numbers of degrees, the pitch within "
+        "-90 to 90"};
+  typed_ = typed;
+  registeredSerial_ = 0;  // register the shown frame again from the new orientation
+  return Done{};
+}
+
 Result<Mat3> TraceEditor::sensorR_VW() const {
+  if (typed_) return fromEuler(typed_->rollDeg, typed_->pitchDeg, typed_->azimuthDeg);
   if (const std::optional<Mat3> R = calibration_.calibratedR_VW()) return *R;
   if (feed_.manualHead())
     if (const std::optional<Mat3> R = feed_.frameTruthR_VW()) return *R;
@@ -231,6 +243,50 @@ Status TraceEditor::setDistanceM(int polyline, double distanceM) {
   return Done{};
 }
 
+Result<std::vector<double>> distancesOnSurfaceM(const std::vector<Vec3>& directionsW,
+                                                TraceSurface surface, double distanceM) {
+  std::vector<double> out;
+  if (surface == TraceSurface::kDistance) return std::vector<double>(directionsW.size(), distanceM);
+  Vec3 facing = Vec3::Zero();  // the facade's normal: level, towards the polyline's middle
+  for (const Vec3& d : directionsW) facing += d.normalized();
+  facing.y() = 0;
+  if (surface == TraceSurface::kFacade && facing.norm() < 1e-9)
+    return Failure{"the polyline looks straight up or down: no facade faces it"};
+  facing.normalize();
+  for (size_t i = 0; i < directionsW.size(); ++i) {
+    const Vec3 d = directionsW[i].normalized();
+    if (surface == TraceSurface::kGround) {
+      if (d.y() > -std::sin(degToRad(1.0)))
+        return Failure{"vertex " + std::to_string(i + 1) +
+                       " is not below the horizon: it cannot lie on the ground"};
+      out.push_back(distanceM / -d.y());
+    } else {
+      const double c = d.dot(facing);
+      if (c < std::cos(degToRad(80.0)))
+        return Failure{"vertex " + std::to_string(i + 1) +
+                       " looks along the facade (more than 80 deg from it): it cannot lie on it"};
+      out.push_back(distanceM / c);
+    }
+  }
+  return out;
+}
+
+Status TraceEditor::setSurface(int polyline, TraceSurface surface) {
+  if (polyline < 0 || static_cast<size_t>(polyline) >= state_.polylines.size())
+    return Failure{"no polyline " + std::to_string(polyline + 1)};
+  const TracePolyline& line = state_.polylines[static_cast<size_t>(polyline)];
+  if (line.surface == surface) return Done{};
+  if (const auto on = distancesOnSurfaceM(snapped(polyline), surface, line.distanceM); !on)
+    return Failure{"polyline " + std::to_string(polyline + 1) + ": " + on.why()};
+  TraceState next = state_;
+  next.polylines[static_cast<size_t>(polyline)].surface = surface;
+  const char* where = surface == TraceSurface::kGround   ? "on the ground"
+                      : surface == TraceSurface::kFacade ? "on a facade"
+                                                         : "at a distance";
+  apply(std::move(next), "Put polyline " + std::to_string(polyline + 1) + " " + where);
+  return Done{};
+}
+
 Status TraceEditor::clear() {
   if (state_.polylines.empty()) return Done{};
   apply(TraceState{}, "Clear the trace");
@@ -318,6 +374,7 @@ void TraceEditor::registerFrame(uint64_t serial) {
   // The segments snapped on other frames, fitted again here through the sensor's
   // orientation: where the frame sees the circles they were snapped to.
   const CameraFrameSampler sampler(feed_.frameImage(), files_.site().camera, *R0);
+  const PinholeCamera camera(files_.site().camera);
   std::vector<CircleObservation> seen;
   size_t tried = 0;
   for (const TracePolyline& p : state_.polylines) {
@@ -330,14 +387,30 @@ void TraceEditor::registerFrame(uint64_t serial) {
           fitGreatCircleEdge(sampler, p.verticesW[i], p.verticesW[i + 1], fitOptions_);
       if (here.tried == 0) continue;  // not in view
       ++tried;
-      if (here.ok) seen.push_back({it->second.fit.normal, here.normal, double(here.inliers)});
+      if (!here.ok) continue;
+      // The arc as far as this frame sees it: beyond the image the fit says nothing.
+      const Vec3 a = p.verticesW[i], b = p.verticesW[i + 1];
+      int first = -1, last = -1;
+      constexpr int kSteps = 64;
+      for (int k = 0; k <= kSteps; ++k) {
+        const Vec3 d = (a + (b - a) * (double(k) / kSteps)).normalized();
+        if (!camera.project(*R0 * d).inImage()) continue;
+        if (first < 0) first = k;
+        last = k;
+      }
+      if (first < 0 || last == first) continue;
+      seen.push_back({it->second.fit.normal, here.normal,
+                      (a + (b - a) * (double(first) / kSteps)).normalized(),
+                      (a + (b - a) * (double(last) / kSteps)).normalized(), here.rmsPx});
     }
   }
   if (tried == 0) {
     registration_.why = "no segment snapped on another frame is in view";
     return;
   }
-  registration_ = registerView(*R0, seen);
+  ViewRegistrationOptions options;
+  options.radPerPx = 1.0 / files_.site().camera.fx;
+  registration_ = registerView(*R0, seen, options);
 }
 
 GreatCircleFit TraceEditor::fitOf(int polyline, int segment) const {
@@ -413,11 +486,15 @@ std::optional<Vec2> TraceEditor::vertexPixel(const TraceVertex& v, const Mat3& R
   return p.pixel;
 }
 
-Wireframe TraceEditor::build(const std::string& name) const {
+Result<Wireframe> TraceEditor::build(const std::string& name) const {
   std::vector<TracedLine> lines;
   for (size_t p = 0; p < state_.polylines.size(); ++p) {
-    if (state_.polylines[p].verticesW.size() < 2) continue;
-    lines.push_back({snapped(static_cast<int>(p)), state_.polylines[p].distanceM});
+    const TracePolyline& line = state_.polylines[p];
+    if (line.verticesW.size() < 2) continue;
+    const std::vector<Vec3> d = snapped(static_cast<int>(p));
+    const auto distances = distancesOnSurfaceM(d, line.surface, line.distanceM);
+    if (!distances) return Failure{"polyline " + std::to_string(p + 1) + ": " + distances.why()};
+    lines.push_back({d, line.distanceM, *distances});
   }
   return tracedWireframe(name, lines, files_.site().viewpointW);
 }
@@ -431,7 +508,9 @@ Result<std::string> TraceEditor::modelPath(const std::string& name) const {
 Result<std::string> TraceEditor::save(const std::string& name) {
   const Result<std::string> path = modelPath(name);
   if (!path) return path;
-  const Wireframe w = build(name);
+  const Result<Wireframe> built = build(name);
+  if (!built) return Failure{"cannot save the model: " + built.why()};
+  const Wireframe& w = *built;
   if (w.segments.empty()) return Failure{"nothing to save: trace a polyline of two points or more"};
   bool known = false;
   for (const PlacedModelFile& f : files_.modelFiles()) known = known || absolute(f.path) == *path;
@@ -489,22 +568,48 @@ Result<size_t> TraceEditor::load(const std::string& name) {
   }
   const Vec3 eye = files_.site().viewpointW;
   TraceState next;
-  constexpr double kSameM = 1e-4;  // the file's float32 coordinates join within this
+  std::vector<std::vector<double>> distances;  // each vertex's, per polyline
+  constexpr double kSameM = 1e-4;              // the file's float32 coordinates join within this
+  Vec3 lastEndW = Vec3::Constant(std::numeric_limits<double>::infinity());
   for (const WireframeSegment& seg : w.segments) {
     const double da = (seg.aW - eye).norm(), db = (seg.bW - eye).norm();
     if (!(da > kSameM) || !(db > kSameM))
       return Failure{*path + ": a segment ends at the viewpoint, so it has no direction"};
-    TracePolyline* last = next.polylines.empty() ? nullptr : &next.polylines.back();
-    const bool joins =
-        last && (eye + last->verticesW.back() * last->distanceM - seg.aW).norm() < kSameM;
-    if (!joins) {
-      TracePolyline p;
-      p.distanceM = da;
-      p.verticesW.push_back((seg.aW - eye) / da);
-      next.polylines.push_back(p);
-      last = &next.polylines.back();
+    if (next.polylines.empty() || !((lastEndW - seg.aW).norm() < kSameM)) {
+      next.polylines.push_back({{Vec3((seg.aW - eye) / da)}, da, TraceSurface::kDistance});
+      distances.push_back({da});
     }
-    last->verticesW.push_back((seg.bW - eye) / db);
+    next.polylines.back().verticesW.push_back((seg.bW - eye) / db);
+    distances.back().push_back(db);
+    lastEndW = seg.bW;
+  }
+  // Each polyline's surface: the first that puts every vertex back where the file has it
+  // (a model traced here comes back as traced; another at its first vertex's distance).
+  for (size_t p = 0; p < next.polylines.size(); ++p) {
+    TracePolyline& line = next.polylines[p];
+    const Vec3 first = line.verticesW.front();
+    for (TraceSurface surface :
+         {TraceSurface::kDistance, TraceSurface::kGround, TraceSurface::kFacade}) {
+      double param = distances[p].front();  // kDistance
+      if (surface == TraceSurface::kGround) param = -first.y() * distances[p].front();
+      if (surface == TraceSurface::kFacade) {
+        Vec3 facing = Vec3::Zero();
+        for (const Vec3& d : line.verticesW) facing += d;
+        facing.y() = 0;
+        if (facing.norm() < 1e-9) continue;
+        param = first.dot(facing.normalized()) * distances[p].front();
+      }
+      if (!(param > 0)) continue;
+      const auto on = distancesOnSurfaceM(line.verticesW, surface, param);
+      bool same = bool(on);
+      for (size_t i = 0; same && i < distances[p].size(); ++i)
+        same = std::abs((*on)[i] - distances[p][i]) < 1e-3;
+      if (same) {
+        line.surface = surface;
+        line.distanceM = param;
+        break;
+      }
+    }
   }
   if (next.polylines.empty()) return Failure{*path + " has no segments"};
   const size_t n = next.polylines.size();

@@ -28,14 +28,28 @@
 
 namespace vantage {
 
+// Where a traced edge lies in depth (the overlay from the viewpoint does not depend on it):
+// at one distance from the viewpoint, on the ground (a level plane the eye is distanceM
+// above: a kerb, the foot of a wall), or on a facade (an upright plane distanceM away,
+// facing the viewpoint across the polyline's middle: a window row, a roof line).
+enum class TraceSurface { kDistance, kGround, kFacade };
+
 // One traced polyline: the directions clicked, from the viewpoint.
 struct TracePolyline {
   std::vector<Vec3> verticesW;  // unit directions, W frame, as clicked or dragged
-  double distanceM = 100.0;     // the edge's assumed distance from the viewpoint
+  double distanceM = 100.0;     // kDistance: from the viewpoint; kGround: the eye's height
+                                // above the ground; kFacade: the facade's distance
+  TraceSurface surface = TraceSurface::kDistance;
   bool operator==(const TracePolyline& o) const {
-    return verticesW == o.verticesW && distanceM == o.distanceM;
+    return verticesW == o.verticesW && distanceM == o.distanceM && surface == o.surface;
   }
 };
+
+// Each direction's distance from the viewpoint on `surface` (W frame, y up), or why one
+// cannot lie on it: on the ground, a direction must look 1 deg or more below the horizon; on
+// a facade, within 80 deg of its normal.
+Result<std::vector<double>> distancesOnSurfaceM(const std::vector<Vec3>& directionsW,
+                                                TraceSurface surface, double distanceM);
 
 // What the undo stack swaps: every polyline, and which one the clicks extend.
 struct TraceState {
@@ -68,8 +82,9 @@ class TraceEditor {
   bool mode() const { return mode_; }
   void setMode(bool on) { mode_ = on; }
 
-  // The orientation clicks are taken at and the trace is drawn at: the calibrated sensor at
-  // the shown frame, else the simulator's manual head; why neither is there otherwise. Once
+  // The orientation clicks are taken at and the trace is drawn at: a typed one when set,
+  // else the calibrated sensor at the shown frame, else the simulator's manual head; why
+  // none is there otherwise. Once
   // segments traced on earlier frames are seen again, the shown frame is registered to them
   // (their circles fitted in it, registerView) and this is the registered orientation, so
   // that the sensor's tilt and mounting errors at a turned view do not go into the model.
@@ -77,6 +92,12 @@ class TraceEditor {
   // The shown frame's registration to the traced segments (update() makes it); nullptr
   // before update() ran on this frame or when it had nothing to register to.
   const ViewRegistration* registration() const;
+  // An orientation typed in (roll, pitch, azimuth, deg: R_VW = fromEuler) that the shown
+  // frame is taken to be at, for a camera with no sensor or before calibrating (a still
+  // frame: a photograph, a paused recording); nullopt: back to the sensor's. Refused unless
+  // finite with |pitch| < 90. A view setting, not an edit of the trace.
+  const std::optional<EulerZXY>& typedOrientation() const { return typed_; }
+  Status setTypedOrientation(const std::optional<EulerZXY>& typed);
 
   const TraceState& state() const { return state_; }
   // The distance new polylines get (metres, > 0).
@@ -104,6 +125,9 @@ class TraceEditor {
   Status deletePolyline(int polyline);
   // Consecutive changes of one polyline's distance are one undo step.
   Status setDistanceM(int polyline, double distanceM);
+  // The polyline's surface; distanceM becomes the ground's depth below the eye or the
+  // facade's distance (one undo step). Refused, with why, when a vertex cannot lie on it.
+  Status setSurface(int polyline, TraceSurface surface);
   Status clear();
 
   // --- selection (not part of the document)
@@ -135,9 +159,10 @@ class TraceEditor {
   std::optional<Vec2> vertexPixel(const TraceVertex& v, const Mat3& R_VW) const;
 
   // --- the model
-  // The snapped polylines of two vertices or more at their distances from the viewpoint,
-  // in W (core/vision/traced_wireframe.h).
-  Wireframe build(const std::string& name) const;
+  // The snapped polylines of two vertices or more at their distances from the viewpoint
+  // (on their surfaces), in W (core/vision/traced_wireframe.h); why not when a snapped vertex
+  // cannot lie on its polyline's surface.
+  Result<Wireframe> build(const std::string& name) const;
   // The file save() writes for `name`: <the spot's folder>/<name>.gltf.
   Result<std::string> modelPath(const std::string& name) const;
   // Writes build(name) atomically to modelPath(name) and adds it to the spot's models
@@ -161,7 +186,7 @@ class TraceEditor {
   using SegmentKey = std::array<double, 6>;
   void apply(TraceState next, std::string description, std::string mergeKey = "");
   Result<Vec3> directionAt(const Vec2& pixel) const;
-  Result<Mat3> sensorR_VW() const;  // the calibrated sensor's or the manual head's
+  Result<Mat3> sensorR_VW() const;  // typed, the calibrated sensor's or the manual head's
   void registerFrame(uint64_t serial);
   static SegmentKey keyOf(const Vec3& a, const Vec3& b);
 
@@ -182,6 +207,7 @@ class TraceEditor {
     uint64_t frameSerial = 0;
   };
   std::map<SegmentKey, SegmentFit> fits_;
+  std::optional<EulerZXY> typed_;
   ViewRegistration registration_;
   uint64_t registeredSerial_ = 0;      // the frame registration_ is of; 0: none
   std::vector<std::string> ownPaths_;  // model files this trace wrote or loaded

@@ -13,9 +13,11 @@ namespace vantage {
 struct TracedLine {
   std::vector<Vec3> directionsW;  // unit directions from the viewpoint, W frame
   double distanceM = 100.0;       // how far the edge is assumed to be
+  // When set, each direction's own distance (the edge on a plane), one per direction.
+  std::vector<double> distancesM;
 };
 
-// One segment per pair of consecutive directions, its ends at viewpointW + d * distanceM.
+// One segment per pair of consecutive directions, its ends at viewpointW + d * distance.
 Wireframe tracedWireframe(const std::string& name, const std::vector<TracedLine>& lines,
                           const Vec3& viewpointW = Vec3::Zero());
 

@@ -1,7 +1,7 @@
 #include "core/vision/view_registration.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,14 +10,87 @@ namespace vantage {
 
 namespace {
 
+constexpr int kPointsPerArc = 5;
+constexpr int kIterations = 3;
+
 std::string degText(double deg) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f deg", deg);
   return buf;
 }
 
-double angleDeg(const Vec3& a, const Vec3& b) {
-  return radToDeg(std::atan2(a.cross(b).norm(), a.dot(b)));
+Mat3 exp3(const Vec3& w) {
+  const double a = w.norm();
+  return a < 1e-15 ? Mat3::Identity() : Mat3(Eigen::AngleAxisd(a, w / a));
+}
+
+// Points along the seen arc, on the seen circle, in the camera frame.
+std::vector<Vec3> arcPoints(const Mat3& R0, const CircleObservation& o) {
+  const Vec3 n = o.seenNormalW.normalized();
+  auto onCircle = [&n](const Vec3& d) { return (d - d.dot(n) * n).normalized(); };
+  const Vec3 a = onCircle(o.seenFromW), b = onCircle(o.seenToW);
+  const double arc = std::atan2(a.cross(b).norm(), a.dot(b));
+  const Vec3 axis = a.cross(b).norm() > 1e-12 ? Vec3(a.cross(b).normalized()) : n;
+  std::vector<Vec3> out;
+  for (int k = 0; k < kPointsPerArc; ++k)
+    out.push_back(R0 * (Eigen::AngleAxisd(arc * k / (kPointsPerArc - 1), axis) * a));
+  return out;
+}
+
+struct Solution {
+  Mat3 R;
+  Mat3 information;               // of the arcs alone (1/rad^2)
+  std::vector<double> arcRmsRad;  // per arc, after
+};
+
+// Axes the arcs pin to better than maxAxisSigmaDeg: the eigenvalues of their information
+// (1/rad^2) above 1 / sigma^2.
+double observedThreshold(const ViewRegistrationOptions& o) {
+  return 1.0 / std::pow(degToRad(o.maxAxisSigmaDeg), 2);
+}
+
+int observedAxes(const Mat3& information, const ViewRegistrationOptions& o) {
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(information);
+  return static_cast<int>((eig.eigenvalues().array() > observedThreshold(o)).count());
+}
+
+// Gauss-Newton on R = exp(omega) R0 over the points' distances from their traced circles,
+// each step only along the axes the arcs observe (the rest stay R0's).
+Solution solve(const Mat3& R0, const std::vector<CircleObservation>& circles,
+               const std::vector<std::vector<Vec3>>& points, const ViewRegistrationOptions& o) {
+  Solution s{R0, Mat3::Zero(), {}};
+  for (int it = 0; it < kIterations; ++it) {
+    Vec3 g = Vec3::Zero();
+    s.information.setZero();
+    for (size_t i = 0; i < circles.size(); ++i) {
+      // The points of one arc share the fit's error: together they count as two points.
+      const double sigma =
+          std::max(circles[i].rmsPx, o.pointFloorPx) * o.radPerPx * std::sqrt(kPointsPerArc / 2.0);
+      const double w = 1.0 / (sigma * sigma);
+      const Vec3 m = s.R * circles[i].tracedW.normalized();  // the traced circle, camera
+      for (const Vec3& c : points[i]) {
+        const Vec3 J = m.cross(c);  // d(m . c)/d(omega) for R <- exp(omega) R
+        s.information += w * J * J.transpose();
+        g -= w * J * m.dot(c);
+      }
+    }
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(s.information);
+    Vec3 step = Vec3::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const double lambda = eig.eigenvalues()(k);
+      if (lambda <= observedThreshold(o)) continue;
+      const Vec3 v = eig.eigenvectors().col(k);
+      step += v * (v.dot(g) / lambda);
+    }
+    s.R = exp3(step) * s.R;
+  }
+  for (size_t i = 0; i < circles.size(); ++i) {
+    const Vec3 m = s.R * circles[i].tracedW.normalized();
+    double sq = 0;
+    for (const Vec3& c : points[i]) sq += std::pow(m.dot(c), 2);
+    s.arcRmsRad.push_back(std::sqrt(sq / points[i].size()));
+  }
+  return s;
 }
 
 }  // namespace
@@ -26,74 +99,60 @@ ViewRegistration registerView(const Mat3& R0_VW, const std::vector<CircleObserva
                               const ViewRegistrationOptions& options) {
   ViewRegistration out;
   out.R_VW = R0_VW;
-  out.circles = static_cast<int>(circles.size());
-  if (circles.empty()) {
-    out.why = "no traced edge seen";
-    return out;
-  }
-  double spreadDeg = 0;
-  for (size_t i = 0; i < circles.size(); ++i)
-    for (size_t j = i + 1; j < circles.size(); ++j) {
-      const double a = angleDeg(circles[i].tracedW, circles[j].tracedW);
-      spreadDeg = std::max(spreadDeg, std::min(a, 180.0 - a));
-    }
-  Mat3 R;
-  if (spreadDeg < options.minSpreadDeg) {
-    // Circles alike (one edge, or edges that run alike, e.g. roof lines): the turn about
-    // their common normal is not observed and stays the sensor's; the smallest rotation
-    // carries their mean normal onto the seen one.
-    Vec3 traced = Vec3::Zero(), seen = Vec3::Zero();
-    for (const CircleObservation& o : circles) {
-      const double side = o.tracedW.dot(circles.front().tracedW) < 0 ? -1.0 : 1.0;
-      traced += side * o.weight * o.tracedW.normalized();
-      seen += side * o.weight * (R0_VW * o.seenW.normalized());
-    }
-    const Mat3 Q = Eigen::Quaterniond::FromTwoVectors(R0_VW * traced, seen).toRotationMatrix();
-    R = Q * R0_VW;
-    out.axes = 2;
-  } else {
-    // Wahba: maximise sum w (R t) . c with c = R0 s, the seen normal in the camera frame.
-    Mat3 H = Mat3::Zero();
-    for (const CircleObservation& o : circles)
-      H += o.weight * (R0_VW * o.seenW.normalized()) * o.tracedW.normalized().transpose();
-    const Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Mat3 D = Mat3::Identity();
-    D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-    R = svd.matrixU() * D * svd.matrixV().transpose();
-    out.axes = 3;
-  }
-  double sumSq = 0, sumW = 0;
-  for (const CircleObservation& o : circles) {
-    const double e = angleDeg(R * o.tracedW.normalized(), R0_VW * o.seenW.normalized());
-    sumSq += o.weight * e * e;
-    sumW += o.weight;
-  }
-  out.rmsDeg = std::sqrt(sumSq / sumW);
-  out.correctionDeg = radToDeg(Eigen::AngleAxisd(R * R0_VW.transpose()).angle());
-  if (out.correctionDeg > options.maxCorrectionDeg) {
-    out.why =
-        "the traced edges would turn the view by " + degText(out.correctionDeg) + ": not believed";
-    return out;
-  }
-  if (out.rmsDeg > options.maxRmsDeg) {
-    if (circles.size() > 2) {
-      // One edge fitted to another edge nearby: without the one that agrees least.
-      size_t worst = 0;
-      double worstDeg = -1;
-      for (size_t i = 0; i < circles.size(); ++i) {
-        const double e =
-            angleDeg(R * circles[i].tracedW.normalized(), R0_VW * circles[i].seenW.normalized());
-        if (e > worstDeg) worst = i, worstDeg = e;
+  std::vector<CircleObservation> used = circles;
+  std::vector<std::vector<Vec3>> points;
+  for (const CircleObservation& c : used) points.push_back(arcPoints(R0_VW, c));
+  while (!used.empty()) {
+    const Solution s = solve(R0_VW, used, points, options);
+    // Each arc against the solution of the others (its own pull taken out, so that an
+    // outlier cannot hide by bending the fit towards it), where the others observe as many
+    // axes; else, and of 2, against the joint fit.
+    std::vector<double> offRad = s.arcRmsRad;
+    if (used.size() > 2) {
+      for (size_t i = 0; i < used.size(); ++i) {
+        std::vector<CircleObservation> others = used;
+        std::vector<std::vector<Vec3>> otherPoints = points;
+        others.erase(others.begin() + static_cast<std::ptrdiff_t>(i));
+        otherPoints.erase(otherPoints.begin() + static_cast<std::ptrdiff_t>(i));
+        const Solution without = solve(R0_VW, others, otherPoints, options);
+        // Without it, an axis only it observed would be the sensor's: then its own fit.
+        if (observedAxes(without.information, options) < observedAxes(s.information, options))
+          continue;
+        const Vec3 m = without.R * used[i].tracedW.normalized();
+        double sq = 0;
+        for (const Vec3& c : points[i]) sq += std::pow(m.dot(c), 2);
+        offRad[i] = std::sqrt(sq / points[i].size());
       }
-      std::vector<CircleObservation> rest = circles;
-      rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(worst));
-      return registerView(R0_VW, rest, options);
     }
-    out.why = "the traced edges disagree (rms " + degText(out.rmsDeg) + ")";
+    const auto worst = std::max_element(offRad.begin(), offRad.end());
+    if (radToDeg(*worst) > options.maxArcRmsDeg) {
+      if (used.size() <= 2) {
+        out.why = "the traced edges seen disagree (" + degText(radToDeg(*worst)) +
+                  " from their circles): nothing says which is right";
+        return out;
+      }
+      // An edge fitted to another one nearby, or not where it was traced: without it.
+      const auto k = worst - offRad.begin();
+      used.erase(used.begin() + k);
+      points.erase(points.begin() + k);
+      continue;
+    }
+    out.circles = static_cast<int>(used.size());
+    double sq = 0;
+    for (double r : s.arcRmsRad) sq += r * r;
+    out.rmsDeg = radToDeg(std::sqrt(sq / s.arcRmsRad.size()));
+    out.axes = observedAxes(s.information, options);
+    out.correctionDeg = radToDeg(Eigen::AngleAxisd(s.R * R0_VW.transpose()).angle());
+    if (out.correctionDeg > options.maxCorrectionDeg) {
+      out.why = "the traced edges would turn the view by " + degText(out.correctionDeg) +
+                ": not believed";
+      return out;
+    }
+    out.ok = true;
+    out.R_VW = s.R;
     return out;
   }
-  out.ok = true;
-  out.R_VW = R;
+  out.why = "no traced edge seen";
   return out;
 }
 

@@ -51,6 +51,7 @@
 #include <fstream>
 #include <functional>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -67,6 +68,7 @@
 #include "core/sim/simulator.h"
 #include "core/site/site_file.h"
 #include "core/vision/wireframe.h"
+#include "core/vision/wireframe_alignment.h"
 
 using namespace vantage;
 namespace fs = std::filesystem;
@@ -290,13 +292,13 @@ int tracechain(const std::string& dir, int count) {
 }
 
 // MODEL's edges as an operator traces them on the hold's first frame of DIR's project, or
-// on a view at `at` (roll, pitch, azimuth: a screenshot's state): the part of each segment
-// seen 30 px inside the image (40 px long or more), joined into polylines where segments
-// meet at a turn of 15 deg or more (a corner the snap can find). No click lands within 12 px
-// of another's (the tool would select that vertex instead): such an end is moved 15 px
-// along its segment. STATE keeps the segments and clicks of earlier views ("s INDEX",
-// "v X Y Z"), which are left out, and gets this view's. "x y" per click, 1.5 px off; a blank
-// line ends each polyline.
+// on a view at `at` (roll, pitch, azimuth: a screenshot's state): of the segments on a
+// clear image edge, the part seen 30 px inside the image (40 px long or more), joined into
+// polylines where segments meet at a turn of 15 deg or more (a corner the snap can find). No click
+// lands within 12 px of another's (the tool would select that vertex instead): such an end is moved
+// 15 px along its segment. STATE keeps the segments and clicks of earlier views ("s INDEX", "v X Y
+// Z"), which are left out, and gets this view's. "x y" per click, 1.5 px off; a blank line ends
+// each polyline.
 int outline(const std::string& dir, const std::string& modelPath, const std::string& statePath,
             const std::optional<EulerZXY>& at) {
   const std::string projectPath = dir + "/project.json";
@@ -339,8 +341,27 @@ int outline(const std::string& dir, const std::string& modelPath, const std::str
   std::vector<Piece> pieces;
   constexpr int kSamples = 200;
   const Wireframe model = loadWireframe(modelPath);
+  // The edges an operator sees clearly in this view: where the model's segment lies within
+  // 1.5 px (median) of an image edge along most of it (models/courtyard.gltf was traced by
+  // hand; some of its lines are a few pixels off the panorama's edges).
+  const PanoramaCamera view(std::make_shared<const Panorama>(Panorama::load(
+                                findPanorama(project.source.simulator.panorama, projectPath))),
+                            site.camera);
+  std::map<int, std::vector<double>> offsets;
+  std::map<int, int> samples;
+  for (const EdgeSample& e :
+       edgeSamples(model, camera, R_VW, site.viewpointW, smoothedForAlignment(view.render(R_VW)))) {
+    ++samples[e.segment];
+    if (e.found) offsets[e.segment].push_back(std::abs(e.offsetPx));
+  }
+  auto clear = [&](int index) {
+    std::vector<double>& o = offsets[index];
+    if (o.size() < 4 || o.size() * 4 < static_cast<size_t>(samples[index]) * 3) return false;
+    std::nth_element(o.begin(), o.begin() + o.size() / 2, o.end());
+    return o[o.size() / 2] <= 1.5;
+  };
   for (int index = 0; index < static_cast<int>(model.segments.size()); ++index) {
-    if (std::count(tracedBefore.begin(), tracedBefore.end(), index)) continue;
+    if (std::count(tracedBefore.begin(), tracedBefore.end(), index) || !clear(index)) continue;
     const WireframeSegment& s = model.segments[static_cast<size_t>(index)];
     int bestFrom = -1, bestTo = -1, from = -1;
     for (int i = 0; i <= kSamples; ++i) {
@@ -423,7 +444,7 @@ int outline(const std::string& dir, const std::string& modelPath, const std::str
   }
   std::fprintf(stderr, "%s: %d segments in %zu polylines seen in the view\n", modelPath.c_str(),
                segments, polylines.size());
-  return segments > 0 ? 0 : fail("no segment of " + modelPath + " is seen in the view");
+  return 0;  // none in view is no failure: the test counts what was traced in all
 }
 
 int traced(const std::string& dir, const std::string& name, int count) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/authoring/authoring_session.h"
@@ -484,6 +485,126 @@ TEST(TraceEditor, ATurnedViewIsRegisteredToTheSegmentsSnappedBefore) {
     std::printf("bottom edge vertex %.4f deg off the edge\n", offDeg);
     EXPECT_LT(offDeg, 0.03);
   }
+}
+
+}  // namespace
+}  // namespace vantage
+
+namespace vantage {
+namespace {
+
+// A typed orientation is what clicks are taken at, before the sensor's; a wrong one is
+// traced into the model as typed (1 deg of azimuth here), and bad numbers are refused.
+TEST(TraceEditor, ClicksAreTakenAtATypedOrientation) {
+  FacadeSpot spot;
+  AuthoringSession& s = spot.session;
+  TraceEditor& trace = s.trace();
+  trace.setMode(true);
+  const EulerZXY e = toEuler(spot.R_VW);
+  const Status nan =
+      trace.setTypedOrientation(EulerZXY{0, std::numeric_limits<double>::quiet_NaN(), 0});
+  ASSERT_FALSE(nan);
+  EXPECT_NE(nan.why().find("finite"), std::string::npos) << nan.why();
+  EXPECT_FALSE(trace.setTypedOrientation(EulerZXY{0, 95, 0}));
+  EXPECT_FALSE(trace.typedOrientation());
+  ASSERT_TRUE(trace.setTypedOrientation(EulerZXY{e.rollDeg, e.pitchDeg, e.azimuthDeg + 1.0}));
+  const Mat3 typed = fromEuler(e.rollDeg, e.pitchDeg, e.azimuthDeg + 1.0);
+  ASSERT_TRUE(trace.viewR_VW());
+  EXPECT_LT(radToDeg(Eigen::AngleAxisd(*trace.viewR_VW() * typed.transpose()).angle()), 1e-9);
+  for (int i = 0; i < 4; ++i)
+    ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(i)) + Vec2(1.0, i == 0 || i == 3 ? -15 : 1)));
+  ASSERT_TRUE(trace.endPolyline());
+  trace.update();
+  ASSERT_EQ(trace.fittedCount(), 3u);
+  // The roof corners where the typed view says they are: the true ones turned by its error.
+  const std::vector<Vec3> snapped = trace.snapped(0);
+  for (int i : {1, 2}) {
+    const Vec3 asTyped = typed.transpose() * spot.R_VW * facadeCornerW(i);
+    const double offDeg = angleDeg(snapped[static_cast<size_t>(i)], asTyped);
+    std::printf("corner %d: %.4f deg from where the typed view puts it, %.3f from the truth\n", i,
+                offDeg, angleDeg(snapped[static_cast<size_t>(i)], facadeCornerW(i)));
+    EXPECT_LT(offDeg, 0.02);
+  }
+  ASSERT_TRUE(trace.setTypedOrientation(std::nullopt));
+  EXPECT_LT(radToDeg(Eigen::AngleAxisd(*trace.viewR_VW() * spot.R_VW.transpose()).angle()), 1e-6);
+}
+
+}  // namespace
+}  // namespace vantage
+
+namespace vantage {
+namespace {
+
+TEST(TraceSurface, DistancesOnTheGroundAndOnAFacade) {
+  const Vec3 down10 = fromEuler(0, -10, 30).transpose() * Vec3(0, 0, -1);  // 10 deg below
+  const Vec3 up5 = fromEuler(0, 5, 30).transpose() * Vec3(0, 0, -1);
+  const auto ground = distancesOnSurfaceM({down10}, TraceSurface::kGround, 1.6);
+  ASSERT_TRUE(ground) << ground.why();
+  EXPECT_NEAR((*ground)[0] * std::sin(degToRad(10.0)), 1.6, 1e-9);
+  const auto above = distancesOnSurfaceM({down10, up5}, TraceSurface::kGround, 1.6);
+  ASSERT_FALSE(above);
+  EXPECT_EQ(above.why(), "vertex 2 is not below the horizon: it cannot lie on the ground");
+  // A facade 50 m away facing the middle of two directions 20 deg either side of it.
+  const Vec3 left = fromEuler(0, 0, 20).transpose() * Vec3(0, 0, -1);
+  const Vec3 right = fromEuler(0, 0, -20).transpose() * Vec3(0, 0, -1);
+  const auto facade = distancesOnSurfaceM({left, right}, TraceSurface::kFacade, 50.0);
+  ASSERT_TRUE(facade) << facade.why();
+  for (double d : *facade) EXPECT_NEAR(d * std::cos(degToRad(20.0)), 50.0, 1e-9);
+  const Vec3 side = fromEuler(0, 0, 110).transpose() * Vec3(0, 0, -1);
+  const Vec3 otherSide = fromEuler(0, 0, -5).transpose() * Vec3(0, 0, -1);
+  EXPECT_FALSE(
+      distancesOnSurfaceM({side, otherSide, otherSide, otherSide}, TraceSurface::kFacade, 50.0));
+}
+
+// The facade's foot traced and put on the ground 20 m below the eye: the saved model's ends
+// are the facade's true bottom corners (round trip through clicks, snap and build).
+TEST(TraceEditor, AnEdgeOnTheGroundIsSavedWhereItIs) {
+  FacadeSpot spot;
+  AuthoringSession& s = spot.session;
+  TraceEditor& trace = s.trace();
+  trace.setMode(true);
+  ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(0)) + Vec2(12, 1.2)));
+  ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(3)) + Vec2(-12, -1.0)));
+  ASSERT_TRUE(trace.endPolyline());
+  trace.update();
+  ASSERT_TRUE(trace.fitOf(0, 0).ok) << trace.fitOf(0, 0).why;
+  ASSERT_TRUE(trace.setSurface(0, TraceSurface::kGround));
+  EXPECT_EQ(s.files().document().undoDescription(), "Put polyline 1 on the ground");
+  ASSERT_TRUE(trace.setDistanceM(0, 20.0));
+  const Result<std::string> saved = trace.save("foot");
+  ASSERT_TRUE(saved) << saved.why();
+  const Wireframe w = loadWireframe(*saved);
+  ASSERT_EQ(w.segments.size(), 1u);
+  const Vec3 eye = s.site().viewpointW;
+  for (const Vec3& p : {w.segments[0].aW, w.segments[0].bW})
+    EXPECT_NEAR(p.y() - eye.y(), -20.0, 1e-6);
+  // Along the edge each end stays where it was clicked (12 px in): on the true foot line.
+  const Vec3 a = facadeCornerW(0), b = facadeCornerW(3);
+  for (const Vec3& p : {Vec3(w.segments[0].aW - eye), Vec3(w.segments[0].bW - eye)}) {
+    const double t = (p - a).dot(b - a) / (b - a).squaredNorm();
+    const double offM = (a + t * (b - a) - p).norm();
+    std::printf("on the ground: %.3f m from the facade's foot (at 200 m)\n", offM);
+    // 5.7 deg below the horizon a snap 0.01 deg off in elevation is 0.35 m off in depth.
+    EXPECT_LT(offM, 0.5);
+  }
+  s.undo();  // the model added
+  s.undo();  // the depth
+  EXPECT_EQ(s.files().document().undoDescription(), "Put polyline 1 on the ground");
+  s.undo();
+  EXPECT_EQ(trace.state().polylines[0].surface, TraceSurface::kDistance);
+  // The roof is above the horizon: not on the ground.
+  ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(1)) + Vec2(12, 1)));
+  ASSERT_TRUE(trace.click(spot.seen(facadeCornerW(2)) + Vec2(-12, 1)));
+  ASSERT_TRUE(trace.endPolyline());
+  const Status roof = trace.setSurface(1, TraceSurface::kGround);
+  ASSERT_FALSE(roof);
+  EXPECT_NE(roof.why().find("not below the horizon"), std::string::npos) << roof.why();
+  // Loaded back, the saved foot is on the ground again, 20 m down.
+  const Result<size_t> loaded = trace.load("foot");
+  ASSERT_TRUE(loaded) << loaded.why();
+  ASSERT_EQ(trace.state().polylines.size(), 1u);
+  EXPECT_EQ(trace.state().polylines[0].surface, TraceSurface::kGround);
+  EXPECT_NEAR(trace.state().polylines[0].distanceM, 20.0, 1e-3);
 }
 
 }  // namespace
