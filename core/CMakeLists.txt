@@ -67,6 +67,8 @@ add_library(vantage_runtime SHARED
   vision/landmark_selector.h
   vision/template_matcher.cpp
   vision/template_matcher.h
+  vision/template_rotation.cpp
+  vision/template_rotation.h
   vision/traced_wireframe.cpp
   vision/traced_wireframe.h
   vision/wireframe.cpp

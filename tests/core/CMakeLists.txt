@@ -40,6 +40,9 @@ vantage_add_test(core/sensor sensor_extrapolation sensor/sensor_extrapolation_te
 vantage_add_test(core/vision great_circle_edge vision/great_circle_edge_test.cpp)
 vantage_add_test(core/vision landmark vision/landmark_test.cpp)
 vantage_add_test(core/vision template_matcher vision/template_matcher_test.cpp)
+vantage_add_test(core/vision template_rotation vision/template_rotation_test.cpp)
+# It checks the refinement against cv::findTransformECC.
+target_link_libraries(test_core_vision_template_rotation PRIVATE opencv_video)
 vantage_add_test(core/vision wireframe vision/wireframe_test.cpp)
 vantage_add_test(core/vision view_registration vision/view_registration_test.cpp)
 vantage_add_test(core/vision wireframe_alignment vision/wireframe_alignment_test.cpp)
