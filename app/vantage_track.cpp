@@ -41,7 +41,7 @@ int run(int argc, char** argv) {
       "vantage-track: runs the drift compensation over a recording (or the simulator) and "
       "writes the orientation per frame, the registration error against the truth, a summary "
       "and a plot."};
-  std::string sitePath, recordingDir, outDir, modeName, scoreName, panoramaPath;
+  std::string sitePath, recordingDir, outDir, modeName, scoreName, landmarkRollName, panoramaPath;
   cli::SimulatorFlags sim;
   bool simulate = false, bench = false, quiet = false;
   double warnAfterSec = 10.0;
@@ -54,6 +54,9 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"paper", "full"}));
   app.add_option("--score", scoreName, "Match score (default: the site's)")
       ->check(CLI::IsMember({"ssd", "zncc"}));
+  app.add_option("--landmark-roll", landmarkRollName,
+                 "Full mode: measure each template's in-plane rotation (default: the site's)")
+      ->check(CLI::IsMember({"on", "off"}));
   auto* simulateOpt =
       app.add_flag("--simulate", simulate, "Run on the in-process simulator, no frames written");
   app.add_option("--panorama", panoramaPath, "With --simulate: the panorama");
@@ -92,6 +95,7 @@ int run(int argc, char** argv) {
   if (modeName == "full") compensatorOptions.mode = CorrectionMode::kFull;
   if (scoreName == "ssd") compensatorOptions.match.score = MatchScore::kSsd;
   if (scoreName == "zncc") compensatorOptions.match.score = MatchScore::kZncc;
+  if (!landmarkRollName.empty()) compensatorOptions.landmarkRoll = landmarkRollName == "on";
   options.compensator = compensatorOptions;
   options.checkCols = checkCols;
   options.checkRows = checkRows;

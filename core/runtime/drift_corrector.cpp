@@ -71,6 +71,11 @@ double elevationDeg(const Vec3& d) {
   return radToDeg(std::asin(std::clamp(d.normalized().y(), -1.0, 1.0)));
 }
 
+// The rotation part (rad) of a 2 x 2 map near a rotation.
+double rotationOf(const Eigen::Matrix2d& m) {
+  return std::atan2(m(1, 0) - m(0, 1), m(0, 0) + m(1, 1));
+}
+
 }  // namespace
 
 std::string CompensatorOptions::check() const {
@@ -91,6 +96,8 @@ std::string CompensatorOptions::check() const {
   else if (!(azimuthWalkDegPerSqrtSec > 0) || !(tiltWalkDegPerSqrtSec > 0) || !(matchSigmaPx > 0) ||
            !(innovationGateSigma > 0))
     err << "the filter's walks, match sigma and gate must be positive";
+  else if (!(landmarkRollSigmaDeg > 0))
+    err << "landmarkRollSigmaDeg must be positive, got " << landmarkRollSigmaDeg;
   return err.str();
 }
 
@@ -110,7 +117,11 @@ void DriftCorrector::rebuildTracked() {
   tracked_.clear();
   for (const Landmark& lm : landmarks_) {
     if (!lm.enabled || lm.tmpl.empty()) continue;
-    if (auto t = TangentFrame::of(lm.directionC0)) tracked_.push_back({&lm, *t});
+    auto t = TangentFrame::of(lm.directionC0);
+    if (!t) continue;
+    tracked_.push_back({&lm, *t, {}});
+    if (options_.mode == CorrectionMode::kFull && options_.landmarkRoll)
+      tracked_.back().rotation = prepareRotationTemplate(lm.tmpl);
   }
 }
 
@@ -150,9 +161,20 @@ bool DriftCorrector::observe(const Tracked& t, const cv::Mat& image, const Mat3&
   }
   obs.state = ObservationState::kTooFew;  // until the update takes it
   // Eq. (1) with the local axes: paper mode keeps the paper's use of u alone.
-  const Vec2 offset = options_.mode == CorrectionMode::kPaper && !wide
-                          ? Vec2(obs.match.offsetPx.x(), 0.0)
-                          : obs.match.offsetPx;
+  Vec2 offset = options_.mode == CorrectionMode::kPaper && !wide ? Vec2(obs.match.offsetPx.x(), 0.0)
+                                                                 : obs.match.offsetPx;
+  if (options_.mode == CorrectionMode::kFull && options_.landmarkRoll && !wide &&
+      t.rotation.valid) {
+    // The fit with rotation also refines the offset, which the parabola took without it.
+    const RotationMatch rot =
+        refineMatchWithRotation(image, g.centrePx, g.axes, t.rotation, obs.match.offsetPx);
+    if (rot.converged()) {
+      obs.rollObserved = true;
+      obs.rollDeg = rot.angleDeg;
+      obs.rollSigmaDeg = std::max(rot.angleSigmaDeg, options_.landmarkRollSigmaDeg);
+      offset = rot.offsetPx;
+    }
+  }
   obs.observedPx = g.centrePx + g.axes * offset;
   // Steps 2-3: back-project and take to C0 with the orientation used for the prediction.
   const Vec3 observedC0 = R_pred.transpose() * camera_.backProject(obs.observedPx);
@@ -289,6 +311,26 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
     }
     return R;
   };
+  // The in-plane rotation (rad) the offsets p predict for a template sampled with axes: the
+  // rotation of the patch axes at the orientation p against those it was sampled with (the
+  // fit measures the template in the affine target, so perspective and distortion cancel),
+  // and its derivatives by the offsets (per rad).
+  auto rollJacobian = [&](const Eigen::Vector3d& p, const TangentFrame& tangent,
+                          const Eigen::Matrix2d& sampledAxes) {
+    constexpr double kStepDeg = 1e-3;
+    const Eigen::Matrix2d inverse = sampledAxes.inverse();
+    auto rollAt = [&](const Eigen::Vector3d& q) {
+      return rotationOf(inverse * patchGeometry(camera_, tangent, model(q)).axes);
+    };
+    const double roll = rollAt(p);
+    Eigen::RowVector3d a;
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Vector3d pp = p;
+      pp(j) += kStepDeg;
+      a(j) = (rollAt(pp) - roll) / degToRad(kStepDeg);
+    }
+    return std::make_pair(roll, a);
+  };
   // A match is a unit direction accurate to matchSigmaPx at the focal length.
   const double sigmaRad = options_.matchSigmaPx / patchFocalPx(camera_.intrinsics());
   const double weight = 1.0 / (sigmaRad * sigmaRad);
@@ -297,20 +339,29 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
   {
     Mat3 dR[3];
     const Mat3 R0 = jacobian(x0, dR);
+    const double gate = options_.innovationGateSigma;
     std::vector<size_t> kept;
     for (size_t k : use) {
       const Vec3& dC0 = tracked_[idx[k]].tangent.d;
+      LandmarkObservation& obs = r.landmarks[idx[k]];
+      if (obs.rollObserved) {
+        // The rotation alone is gated: a landmark whose direction agrees still counts.
+        const Eigen::RowVector3d a = rollJacobian(x0, tracked_[idx[k]].tangent, obs.axes).second;
+        const double sigma = degToRad(obs.rollSigmaDeg);
+        const double varianceRad2 = a * covarianceRad2_ * a.transpose() + sigma * sigma;
+        const double nu = degToRad(obs.rollDeg);
+        obs.rollUsed = nu * nu <= gate * gate * varianceRad2;
+      }
       Eigen::Matrix3d J;
       for (int j = 0; j < 3; ++j) J.col(j) = dR[j] * dC0;
       const Eigen::Matrix3d S =
           J * covarianceRad2_ * J.transpose() + Eigen::Matrix3d::Identity() * (sigmaRad * sigmaRad);
       const Vec3 innovation = observedCam[k] - R0 * dC0;
-      const double gate = options_.innovationGateSigma;
       const double squaredSigma = innovation.dot(S.ldlt().solve(innovation));
       if (wide || squaredSigma <= gate * gate) {
         kept.push_back(k);
       } else {
-        r.landmarks[idx[k]].used = false;
+        r.landmarks[idx[k]].used = r.landmarks[idx[k]].rollUsed = false;
         r.landmarks[idx[k]].state = ObservationState::kRejectedJump;
         r.landmarks[idx[k]].innovationSigma = std::sqrt(std::max(0.0, squaredSigma));
       }
@@ -336,6 +387,14 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
       for (int j = 0; j < 3; ++j) J.col(j) = dR[j] * dC0;
       JtJ += weight * J.transpose() * J;
       Jtr += weight * J.transpose() * res;
+      const LandmarkObservation& obs = r.landmarks[idx[k]];
+      if (!obs.rollUsed) continue;
+      // The in-plane rotation the offsets predict against the one the fit measured.
+      const auto [rollRad, a] = rollJacobian(x, tracked_[idx[k]].tangent, obs.axes);
+      const double rollRes = rollRad - degToRad(obs.rollDeg);
+      const double rollWeight = 1.0 / std::pow(degToRad(obs.rollSigmaDeg), 2);
+      JtJ += rollWeight * a.transpose() * a;
+      Jtr += rollWeight * a.transpose() * rollRes;
     }
     const Eigen::Vector3d deltaRad = -JtJ.ldlt().solve(Jtr);
     x += deltaRad * radToDeg(1.0);

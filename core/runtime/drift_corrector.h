@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/vision/landmark.h"
+#include "core/vision/template_rotation.h"
 
 namespace vantage {
 
@@ -44,6 +45,13 @@ struct CompensatorOptions {
   double tiltWalkDegPerSqrtSec = 0.1;
   double matchSigmaPx = 0.3;
   double innovationGateSigma = 6.0;
+  // Full mode: each match also measures the template's in-plane rotation
+  // (core/vision/template_rotation.h), so that one landmark observes roll as well as azimuth
+  // and pitch. Its sigma is the fit's own, at least landmarkRollSigmaDeg (the template's
+  // capture carries the roll error of its moment). A rotation beyond innovationGateSigma of
+  // what the filter expects is left out; the landmark's direction is still used.
+  bool landmarkRoll = true;
+  double landmarkRollSigmaDeg = 0.2;
 
   // Empty when valid, else what is wrong.
   std::string check() const;
@@ -83,7 +91,11 @@ struct LandmarkObservation {
   cv::Size targetSize;
   MatchResult match;
   double dAzimuthDeg = 0.0;  // eq. (2) for this landmark
-  double residualPx = 0.0;   // observed vs projected with the updated correction
+  // Full mode with CompensatorOptions::landmarkRoll: the template's in-plane rotation in the
+  // target (RotationMatch::angleDeg), when the fit converged, and whether the update used it.
+  bool rollObserved = false, rollUsed = false;
+  double rollDeg = 0.0, rollSigmaDeg = 0.0;
+  double residualPx = 0.0;  // observed vs projected with the updated correction
   // kOutlier: how far its correction is from the others' median, and the bound it exceeded.
   double outlierOffDeg = 0.0, outlierBoundDeg = 0.0;
   // kRejectedJump: the step asked for (paper mode) or the innovation in sigmas (full mode).
@@ -122,6 +134,7 @@ class DriftCorrector {
   struct Tracked {
     const Landmark* landmark;
     TangentFrame tangent;
+    RotationTemplate rotation;  // prepared for the in-plane rotation fit
   };
   bool observe(const Tracked& t, const cv::Mat& image, const Mat3& R_pred, bool wide,
                LandmarkObservation& obs);

@@ -617,6 +617,14 @@ std::optional<int> readMatcher(const Node& m, SiteMatcher& out) {
   take(m.integer("reacquire_half_range_px", 1, lim::kMaxReacquireHalfRangePx),
        t.reacquireHalfRangePx);
   take(m.number("reacquire_agreement_deg", 0, 180), t.reacquireAgreementDeg);
+  // Optional. Sites written before it keep their behaviour (off): their landmarks were
+  // registered without it, and a template captured at that moment's roll error would pull
+  // the view to that error (docs/landmarks.md).
+  if (const Node r = m.get("landmark_roll", false)) {
+    take(r.asBool(), t.landmarkRoll);
+  } else {
+    t.landmarkRoll = false;
+  }
   if (ok) {
     const std::string why = t.check();
     if (!why.empty()) m.fail(why);
@@ -1149,6 +1157,7 @@ class Writer {
     m["lost_after_frames"] = t.lostAfterFrames;
     m["reacquire_half_range_px"] = t.reacquireHalfRangePx;
     m["reacquire_agreement_deg"] = num("/matcher/reacquire_agreement_deg", t.reacquireAgreementDeg);
+    m["landmark_roll"] = t.landmarkRoll;
     doc["matcher"] = m;
 
     ojson lms = ojson::array();

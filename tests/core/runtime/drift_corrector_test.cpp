@@ -147,6 +147,82 @@ TEST_F(DriftCorrectorTest, FullModeRecoversPitchAndRollOffsets) {
   EXPECT_NEAR(corrector.correction().rollDeg, -0.5, 0.05);
 }
 
+// Frame times at 30 fps: the full-mode filter lets the offsets wander with time.
+int64_t frameTimeNs(int frame) { return frame * int64_t{33'333'333}; }
+
+// One landmark in view of a head that holds still, the sensor off in all three angles: with
+// the template's in-plane rotation measured, the one landmark recovers roll too; without it
+// roll is not observed (a head that turns would reveal it slowly, through the landmark's
+// path across the view).
+TEST_F(DriftCorrectorTest, FullModeRecoversRollFromOneLandmark) {
+  const Mat3 captured = fromEuler(0, 0, 30.0);
+  const std::vector<Landmark> one = test::pickLandmarks(view_, captured, 1);
+  ASSERT_EQ(one.size(), 1u);
+  auto run = [&](bool landmarkRoll) {
+    CompensatorOptions options;
+    options.mode = CorrectionMode::kFull;
+    options.landmarkRoll = landmarkRoll;
+    DriftCorrector corrector(view_.intrinsics(), one, options);
+    int rollObserved = 0;
+    const Mat3 truth = fromEuler(0.3, 1.5, 28.0);
+    const cv::Mat frame = view_.render(truth);
+    const EulerZXY e = toEuler(truth);
+    for (int f = 0; f < 90; ++f) {
+      const FrameResult r = corrector.processFrame(
+          frameTimeNs(f), frame, fromEuler(e.rollDeg + 0.6, e.pitchDeg + 0.2, e.azimuthDeg + 0.2));
+      EXPECT_EQ(r.used, 1) << f;
+      rollObserved += r.landmarks[0].rollObserved;
+    }
+    EXPECT_EQ(rollObserved, landmarkRoll ? 90 : 0);
+    return corrector.correction();
+  };
+  const DriftCorrection withRoll = run(true);
+  EXPECT_NEAR(withRoll.rollDeg, -0.6, 0.05);
+  EXPECT_NEAR(withRoll.pitchDeg, -0.2, 0.03);
+  EXPECT_NEAR(withRoll.azimuthDeg, -0.2, 0.03);
+  const DriftCorrection without = run(false);
+  EXPECT_GT(std::abs(without.rollDeg + 0.6), 0.3);
+}
+
+// A roll that drifts while a single landmark is in view (the sensor's tilt error) is followed.
+TEST_F(DriftCorrectorTest, OneLandmarkFollowsARollRamp) {
+  const std::vector<Landmark> one = test::pickLandmarks(view_, fromEuler(0, 0, 30.0), 1);
+  ASSERT_EQ(one.size(), 1u);
+  CompensatorOptions options;
+  options.mode = CorrectionMode::kFull;
+  DriftCorrector corrector(view_.intrinsics(), one, options);
+  double worstLateDeg = 0;
+  for (int f = 0; f < 150; ++f) {
+    const double rollErrorDeg = 0.005 * f;  // 0.75 deg over 5 s: faster than either profile
+    const Mat3 truth = fromEuler(-1.0, 1.0, 30.0 + 0.02 * f);
+    const EulerZXY e = toEuler(truth);
+    corrector.processFrame(frameTimeNs(f), view_.render(truth),
+                           fromEuler(e.rollDeg + rollErrorDeg, e.pitchDeg, e.azimuthDeg));
+    if (f >= 60)
+      worstLateDeg =
+          std::max(worstLateDeg, std::abs(corrector.correction().rollDeg + rollErrorDeg));
+  }
+  EXPECT_LT(worstLateDeg, 0.1);
+}
+
+// Paper mode is eqs. (1)-(3) whatever landmarkRoll says: the same corrections, frame by frame.
+TEST_F(DriftCorrectorTest, PaperModeIgnoresLandmarkRoll) {
+  CompensatorOptions on, off;
+  off.landmarkRoll = false;
+  ASSERT_EQ(on.mode, CorrectionMode::kPaper);
+  DriftCorrector a(view_.intrinsics(), landmarks_, on), b(view_.intrinsics(), landmarks_, off);
+  for (int f = 0; f < 40; ++f) {
+    const Mat3 truth = truthAt(f, 0.5);
+    const EulerZXY e = toEuler(truth);
+    const cv::Mat frame = view_.render(truth);
+    const Mat3 sensor = fromEuler(e.rollDeg + 0.4, e.pitchDeg, e.azimuthDeg + 0.2);
+    const FrameResult ra = a.processFrame(f, frame, sensor), rb = b.processFrame(f, frame, sensor);
+    for (const LandmarkObservation& o : ra.landmarks) EXPECT_FALSE(o.rollObserved);
+    ASSERT_EQ(ra.after.azimuthDeg, rb.after.azimuthDeg) << f;
+    EXPECT_EQ(ra.after.rollDeg, 0.0);
+  }
+}
+
 TEST_F(DriftCorrectorTest, ReacquiresFromThreeDegrees) {
   DriftCorrector corrector(view_.intrinsics(), landmarks_, CompensatorOptions{});
   int recoveredAt = -1;
@@ -185,6 +261,9 @@ TEST(CompensatorOptions, CheckNamesTheProblem) {
   o = CompensatorOptions{};
   o.searchHalfWidthPx = 0;
   EXPECT_NE(o.check().find("search window"), std::string::npos);
+  o = CompensatorOptions{};
+  o.landmarkRollSigmaDeg = 0;
+  EXPECT_NE(o.check().find("landmarkRollSigmaDeg"), std::string::npos);
 }
 
 }  // namespace

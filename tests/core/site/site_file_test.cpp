@@ -132,6 +132,7 @@ Site makeSite(int n, int landmarks, unsigned seed) {
   s.matcher.compensator.lostAfterFrames = 12;
   s.matcher.compensator.reacquireHalfRangePx = 60;
   s.matcher.compensator.reacquireAgreementDeg = r.uniform(0.1, 0.5);
+  s.matcher.compensator.landmarkRoll = seed % 2 == 0;
   for (int i = 0; i < landmarks; ++i) {
     Landmark lm;
     lm.id = 3 * i + 1;
@@ -195,6 +196,7 @@ void expectSameSite(const Site& a, const Site& b) {
   EXPECT_EQ(ta.lostAfterFrames, tb.lostAfterFrames);
   EXPECT_EQ(ta.reacquireHalfRangePx, tb.reacquireHalfRangePx);
   EXPECT_EQ(ta.reacquireAgreementDeg, tb.reacquireAgreementDeg);
+  EXPECT_EQ(ta.landmarkRoll, tb.landmarkRoll);
   ASSERT_EQ(a.landmarks.size(), b.landmarks.size());
   for (size_t i = 0; i < a.landmarks.size(); ++i) {
     const Landmark &la = a.landmarks[i], &lb = b.landmarks[i];
@@ -641,7 +643,9 @@ TEST(SiteFile, ReportsEveryMissingField) {
       "/conventions/quaternion_meaning", "/conventions/image", "/conventions/direction",
       "/site/wgs84",
       // optional, 0 when absent (sites before it)
-      "/calibration/sensor_latency_ms"};
+      "/calibration/sensor_latency_ms",
+      // optional, off when absent (sites before it)
+      "/matcher/landmark_roll"};
   const json valid = validDoc();
   int checked = 0;
   std::function<void(const json&, const std::string&)> walk = [&](const json& v,
@@ -1156,6 +1160,24 @@ TEST(SiteFile, SensorLatencyRoundTripsIsOptionalAndRangeChecked) {
   doc["calibration"]["sensor_latency_ms"] = "10";
   EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/calibration/sensor_latency_ms",
                                                       "expected a number, got a string")));
+}
+
+TEST(SiteFile, LandmarkRollRoundTripsAndIsOptional) {
+  json doc = validDoc();
+  doc["matcher"]["landmark_roll"] = false;
+  const Site off = parseSite(doc.dump(), "");
+  EXPECT_FALSE(off.matcher.compensator.landmarkRoll);
+  TempDir dir;
+  const std::string path = dir / "site.json";
+  saveSite(off, path);
+  EXPECT_FALSE(loadSite(path).matcher.compensator.landmarkRoll);
+  // Sites written before it keep their behaviour: off. New sites have it on.
+  doc["matcher"].erase("landmark_roll");
+  EXPECT_FALSE(parseSite(doc.dump(), "").matcher.compensator.landmarkRoll);
+  EXPECT_TRUE(CompensatorOptions{}.landmarkRoll);
+  doc["matcher"]["landmark_roll"] = "yes";
+  EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/matcher/landmark_roll",
+                                                      "expected true or false, got a string")));
 }
 
 }  // namespace
