@@ -2,6 +2,8 @@
 # writing a recording against the single-threaded PNG writer.
 find_package(benchmark REQUIRED)
 add_executable(vantage_bench bench_correction.cpp bench_matching.cpp bench_recording.cpp
-                             bench_simulator.cpp)
-target_link_libraries(vantage_bench PRIVATE benchmark::benchmark vantage_core vantage_warnings)
+                             bench_rotation.cpp bench_simulator.cpp)
+# opencv_video: the ECC baseline of bench_rotation.cpp.
+target_link_libraries(vantage_bench PRIVATE benchmark::benchmark vantage_core vantage_warnings
+                                            opencv_video)
 target_compile_definitions(vantage_bench PRIVATE VANTAGE_DATA_DIR="${VANTAGE_DATA_DIR}")

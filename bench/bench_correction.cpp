@@ -74,5 +74,39 @@ BENCHMARK(BM_Correct_DriftCorrector)
     ->Repetitions(10)
     ->ReportAggregatesOnly(true);
 
+// Full mode, state.range(0) landmarks, state.range(1) = 1 with each template's in-plane
+// rotation measured (CompensatorOptions::landmarkRoll), 0 without.
+void BM_Correct_DriftCorrectorFull(benchmark::State& state) {
+  const Scene& s = scene();
+  const size_t count = static_cast<size_t>(state.range(0));
+  if (s.landmarks.size() < count) {
+    state.SkipWithError("could not capture the landmarks");
+    return;
+  }
+  const std::vector<Landmark> landmarks(s.landmarks.begin(),
+                                        s.landmarks.begin() + static_cast<std::ptrdiff_t>(count));
+  CompensatorOptions options;
+  options.mode = CorrectionMode::kFull;
+  options.landmarkRoll = state.range(1) != 0;
+  DriftCorrector corrector(s.view->intrinsics(), landmarks, options);
+  int64_t tNs = 0;
+  const int64_t frameNs = 33'333'333;
+  for (int i = 0; i < 200; ++i) corrector.processFrame(tNs += frameNs, s.frame, s.sensor);
+  for (auto _ : state) {
+    corrector.setCorrection({});
+    FrameResult r = corrector.processFrame(tNs += frameNs, s.frame, s.sensor);
+    benchmark::DoNotOptimize(r);
+    if (r.used != static_cast<int>(count)) state.SkipWithError("not every landmark was used");
+  }
+}
+BENCHMARK(BM_Correct_DriftCorrectorFull)
+    ->Args({10, 0})
+    ->Args({10, 1})
+    ->Args({30, 0})
+    ->Args({30, 1})
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(10)
+    ->ReportAggregatesOnly(true);
+
 }  // namespace
 }  // namespace vantage
