@@ -61,7 +61,7 @@ const Frame& frame() {
     for (int i = 0; i < kLandmarks; ++i) {
       const Vec2 predicted(80.0 + 120.0 * (i % 5), 150.0 + 180.0 * (i / 5));
       cv::Mat tmpl;
-      // Cut at roll + rotation: in the target it appears rotated by -rotation.
+      // Cut at roll + rotation: in the target sampled at the roll it appears rotated by it.
       sampleRotatedPatch(fr.image, predicted + Vec2(shift(rng), shift(rng)),
                          kPredictedRollDeg + kRotationDeg, kTemplateSize, tmpl);
       fr.predictions.push_back(predicted);
@@ -111,10 +111,10 @@ void run(benchmark::State& state, Refine refine) {
   step(f, refine, angles);
   if (refine != Refine::kNone) {
     for (size_t i = 0; i < angles.size(); ++i) {
-      if (!(std::abs(angles[i] + kRotationDeg) < 0.1)) {
+      if (!(std::abs(angles[i] - kRotationDeg) < 0.1)) {
         char message[120];
         std::snprintf(message, sizeof message, "landmark %zu: angle %.3f deg, true %.3f", i,
-                      angles[i], -kRotationDeg);
+                      angles[i], kRotationDeg);
         state.SkipWithError(message);
         return;
       }

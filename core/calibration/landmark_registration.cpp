@@ -28,6 +28,9 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
   const PinholeCamera camera(site.camera);
   CompensatorOptions compensator = site.matcher.compensator;
   compensator.mode = CorrectionMode::kFull;  // the tilt error moves landmarks too
+  // Not the templates' rotation: the chain then follows the roll error of the first
+  // captures, and the landmarks were registered further off (docs/results.md).
+  compensator.landmarkRoll = false;
   DriftCorrector corrector(site.camera, site.landmarks, compensator);
   const CaptureOptions capture = captureOptionsOf(site.matcher);
 

@@ -50,7 +50,9 @@ struct CompensatorOptions {
   // and pitch. Its sigma is the fit's own, at least landmarkRollSigmaDeg (the template's
   // capture carries the roll error of its moment). A rotation beyond innovationGateSigma of
   // what the filter expects is left out; the landmark's direction is still used.
-  bool landmarkRoll = true;
+  // Off by default: measured, it helps with a MEMS-class sensor and can hurt with a
+  // fibre-optic one (docs/results.md, "Roll from one landmark").
+  bool landmarkRoll = false;
   double landmarkRollSigmaDeg = 0.2;
 
   // Empty when valid, else what is wrong.

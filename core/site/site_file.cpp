@@ -617,14 +617,8 @@ std::optional<int> readMatcher(const Node& m, SiteMatcher& out) {
   take(m.integer("reacquire_half_range_px", 1, lim::kMaxReacquireHalfRangePx),
        t.reacquireHalfRangePx);
   take(m.number("reacquire_agreement_deg", 0, 180), t.reacquireAgreementDeg);
-  // Optional. Sites written before it keep their behaviour (off): their landmarks were
-  // registered without it, and a template captured at that moment's roll error would pull
-  // the view to that error (docs/landmarks.md).
-  if (const Node r = m.get("landmark_roll", false)) {
-    take(r.asBool(), t.landmarkRoll);
-  } else {
-    t.landmarkRoll = false;
-  }
+  // Optional: off in sites written before it, as by default.
+  if (const Node r = m.get("landmark_roll", false)) take(r.asBool(), t.landmarkRoll);
   if (ok) {
     const std::string why = t.check();
     if (!why.empty()) m.fail(why);

@@ -190,6 +190,7 @@ TEST_F(DriftCorrectorTest, OneLandmarkFollowsARollRamp) {
   ASSERT_EQ(one.size(), 1u);
   CompensatorOptions options;
   options.mode = CorrectionMode::kFull;
+  options.landmarkRoll = true;
   DriftCorrector corrector(view_.intrinsics(), one, options);
   double worstLateDeg = 0;
   for (int f = 0; f < 150; ++f) {
@@ -208,7 +209,7 @@ TEST_F(DriftCorrectorTest, OneLandmarkFollowsARollRamp) {
 // Paper mode is eqs. (1)-(3) whatever landmarkRoll says: the same corrections, frame by frame.
 TEST_F(DriftCorrectorTest, PaperModeIgnoresLandmarkRoll) {
   CompensatorOptions on, off;
-  off.landmarkRoll = false;
+  on.landmarkRoll = true;
   ASSERT_EQ(on.mode, CorrectionMode::kPaper);
   DriftCorrector a(view_.intrinsics(), landmarks_, on), b(view_.intrinsics(), landmarks_, off);
   for (int f = 0; f < 40; ++f) {

@@ -1164,17 +1164,16 @@ TEST(SiteFile, SensorLatencyRoundTripsIsOptionalAndRangeChecked) {
 
 TEST(SiteFile, LandmarkRollRoundTripsAndIsOptional) {
   json doc = validDoc();
-  doc["matcher"]["landmark_roll"] = false;
-  const Site off = parseSite(doc.dump(), "");
-  EXPECT_FALSE(off.matcher.compensator.landmarkRoll);
+  doc["matcher"]["landmark_roll"] = true;
+  const Site on = parseSite(doc.dump(), "");
+  EXPECT_TRUE(on.matcher.compensator.landmarkRoll);
   TempDir dir;
   const std::string path = dir / "site.json";
-  saveSite(off, path);
-  EXPECT_FALSE(loadSite(path).matcher.compensator.landmarkRoll);
-  // Sites written before it keep their behaviour: off. New sites have it on.
+  saveSite(on, path);
+  EXPECT_TRUE(loadSite(path).matcher.compensator.landmarkRoll);
+  // Sites written before it keep their behaviour: off, the default.
   doc["matcher"].erase("landmark_roll");
   EXPECT_FALSE(parseSite(doc.dump(), "").matcher.compensator.landmarkRoll);
-  EXPECT_TRUE(CompensatorOptions{}.landmarkRoll);
   doc["matcher"]["landmark_roll"] = "yes";
   EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/matcher/landmark_roll",
                                                       "expected true or false, got a string")));
