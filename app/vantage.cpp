@@ -23,6 +23,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -110,11 +111,19 @@ WindowState* stateOf(GLFWwindow* w) {
 // and the screen px per image px (as --ready-file), then, with the simulator, the frame's
 // true roll, pitch and azimuth (deg): what a script needs to click on what the shot shows;
 // once calibrated, the calibrated sensor's three angles after them.
+// The shown frame, then where image pixel (-0.5, -0.5) is on screen and the screen px per
+// image px: a script clicks at image pixels with these.
+std::string viewGeometry(const vantage::AuthoringSession& session, vantage::ui::VantageUi& ui) {
+  std::ostringstream out;
+  out << session.source().frameIndex() << " " << ui.view().imageMinPx.x << " "
+      << ui.view().imageMinPx.y << " " << ui.view().imageScale;
+  return out.str();
+}
+
 void writeShotState(const vantage::AuthoringSession& session, vantage::ui::VantageUi& ui,
                     const std::string& path) {
   std::ofstream out(path);
-  out << session.source().frameIndex() << " " << ui.view().imageMinPx.x << " "
-      << ui.view().imageMinPx.y << " " << ui.view().imageScale;
+  out << viewGeometry(session, ui);
   auto angles = [&out](const std::optional<vantage::Mat3>& R) {
     const vantage::EulerZXY e = vantage::toEuler(*R);
     out << std::setprecision(12) << " " << e.rollDeg << " " << e.pitchDeg << " " << e.azimuthDeg;
@@ -272,11 +281,7 @@ int main(int argc, char** argv) {
     if (hasFrame) {
       ++framesShown;
       if (!readyWritten && !readyFile.empty()) {
-        // The frame, then where image pixel (-0.5, -0.5) is on screen and the screen px per
-        // image px: a script clicks at image pixels with these.
-        std::ofstream(readyFile) << session.source().frameIndex() << " " << ui.view().imageMinPx.x
-                                 << " " << ui.view().imageMinPx.y << " " << ui.view().imageScale
-                                 << "\n";
+        std::ofstream(readyFile) << viewGeometry(session, ui) << "\n";
         readyWritten = true;
       }
     }
