@@ -17,6 +17,7 @@
 #include "core/authoring/project_file.h"
 #include "core/calibration/calibration_assistant.h"
 #include "core/calibration/calibration_correspondences.h"
+#include "core/calibration/landmark_adjustment.h"
 #include "core/calibration/landmark_registration.h"
 #include "core/calibration/sensor_latency.h"
 #include "core/io/recording.h"
@@ -140,6 +141,42 @@ void printLandmark(const Landmark& lm) {
       lm.quality.weakUniqueness ? "  [weak uniqueness]" : "", lm.enabled ? "" : "  (disabled)");
 }
 
+// The registered landmarks (flagged in reg) and the chain's helpers adjusted together over
+// the recording; prints what moved, or why nothing did.
+void adjustRegistered(const Site& site, const Recording& rec, int64_t fromFrame,
+                      const RegistrationReport& reg, std::vector<Landmark>& registered) {
+  std::vector<size_t> which;
+  std::vector<Landmark> toAdjust;
+  for (size_t i = 0; i < registered.size(); ++i) {
+    if (!reg.registeredFlags[i]) continue;
+    which.push_back(i);
+    toAdjust.push_back(registered[i]);
+  }
+  if (toAdjust.empty()) return;
+  LandmarkAdjustmentOptions options;
+  options.progress = [](int64_t f, int64_t last) {
+    if (f % 30 == 0 || f == last)
+      std::fprintf(stderr, "\radjusting the landmarks: frame %lld of %lld",
+                   static_cast<long long>(f), static_cast<long long>(last));
+  };
+  LandmarkAdjustmentReport rep;
+  const std::vector<Landmark> adjusted =
+      adjustLandmarks(site, rec, toAdjust, reg.helperLandmarks, fromFrame, options, &rep);
+  std::fprintf(stderr, "\n");
+  if (!rep.ok) {
+    std::printf("landmarks not adjusted: %s\n", rep.why.c_str());
+    return;
+  }
+  for (size_t k = 0; k < which.size(); ++k) registered[which[k]] = adjusted[k];
+  std::vector<double> shifts = rep.shiftDeg;
+  std::sort(shifts.begin(), shifts.end());
+  std::printf(
+      "adjusted %zu landmarks with %zu helpers over %d frames, %d matches (%d left out): rms "
+      "%.2f -> %.2f px; moved median %.3f, largest %.3f deg\n",
+      toAdjust.size(), reg.helperLandmarks.size(), rep.frames, rep.observations, rep.rejected,
+      rep.rmsBeforePx, rep.rmsAfterPx, shifts[shifts.size() / 2], shifts.back());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -219,6 +256,12 @@ int main(int argc, char** argv) {
                       "look only at frames where the head turns slower than this");
   cmdAuto->add_option("--every-frames", everyFrames, "look at one frame in this many")
       ->check(CLI::Range(1, 10000));
+  std::string adjustName = "on";
+  cmdAuto
+      ->add_option("--adjust", adjustName,
+                   "after the registration, adjust all landmark directions together over the "
+                   "recording (docs/landmarks.md)")
+      ->check(CLI::IsMember({"on", "off"}));
 
   // set-theta-sv
   auto* cmdTheta = app.add_subcommand("set-theta-sv", "set theta_SV; theta_TW follows by eq. (11)");
@@ -558,8 +601,8 @@ int main(int argc, char** argv) {
         c.landmark.label = "auto " + std::to_string(c.landmark.id);
       }
       RegistrationReport reg;
-      const std::vector<Landmark> registered =
-          registerLandmarksInOrder(s, rec, chosen, frame, &reg);
+      std::vector<Landmark> registered = registerLandmarksInOrder(s, rec, chosen, frame, &reg);
+      if (adjustName == "on") adjustRegistered(s, rec, frame, reg, registered);
       std::vector<bool> used(chosen.size(), false);
       std::vector<Landmark> keep;
       for (size_t i = 0; i < primaries; ++i) {

@@ -185,6 +185,8 @@ add_library(vantage_core ${VANTAGE_CORE_TYPE}
   calibration/edge_refinement.h
   calibration/edge_views.cpp
   calibration/edge_views.h
+  calibration/landmark_adjustment.cpp
+  calibration/landmark_adjustment.h
   calibration/landmark_registration.cpp
   calibration/landmark_registration.h
   calibration/sensor_latency.cpp

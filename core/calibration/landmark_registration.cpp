@@ -134,7 +134,9 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
         if (!apart) continue;
         seen.push_back(c.pixel);
         c.landmark.id = -1 - rep.helpers;
+        c.landmark.captureTNs = tNs;
         corrector.addLandmark(c.landmark);
+        rep.helperLandmarks.push_back(c.landmark);
         ++rep.helpers;
         ++added;
       }

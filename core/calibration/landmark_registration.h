@@ -26,6 +26,7 @@ struct RegistrationReport {
   int helpers = 0;                    // helper landmarks registered to carry the chain
   double largestShiftDeg = 0;         // largest change of a landmark's direction
   std::vector<bool> registeredFlags;  // per chosen landmark: registered again
+  std::vector<Landmark> helperLandmarks;  // the helpers, as registered (for the adjustment)
 };
 
 // Re-captures `chosen` (candidates found in `recording` with frameIndex set) in frame order,
