@@ -142,9 +142,11 @@ void printLandmark(const Landmark& lm) {
 }
 
 // The registered landmarks (flagged in reg) and the chain's helpers adjusted together over
-// the recording; prints what moved, or why nothing did.
-void adjustRegistered(const Site& site, const Recording& rec, int64_t fromFrame,
-                      const RegistrationReport& reg, std::vector<Landmark>& registered) {
+// the recording, with theta_SV if asked; prints what moved, or why nothing did. Returns the
+// adjusted theta_SV, which the landmarks now belong to, when it was estimated.
+std::optional<double> adjustRegistered(const Site& site, const Recording& rec, int64_t fromFrame,
+                                       const RegistrationReport& reg, bool withThetaSV,
+                                       std::vector<Landmark>& registered) {
   std::vector<size_t> which;
   std::vector<Landmark> toAdjust;
   for (size_t i = 0; i < registered.size(); ++i) {
@@ -152,8 +154,9 @@ void adjustRegistered(const Site& site, const Recording& rec, int64_t fromFrame,
     which.push_back(i);
     toAdjust.push_back(registered[i]);
   }
-  if (toAdjust.empty()) return;
+  if (toAdjust.empty()) return std::nullopt;
   LandmarkAdjustmentOptions options;
+  options.estimateThetaSV = withThetaSV;
   options.progress = [](int64_t f, int64_t last) {
     if (f % 30 == 0 || f == last)
       std::fprintf(stderr, "\radjusting the landmarks: frame %lld of %lld",
@@ -165,7 +168,7 @@ void adjustRegistered(const Site& site, const Recording& rec, int64_t fromFrame,
   std::fprintf(stderr, "\n");
   if (!rep.ok) {
     std::printf("landmarks not adjusted: %s\n", rep.why.c_str());
-    return;
+    return std::nullopt;
   }
   for (size_t k = 0; k < which.size(); ++k) registered[which[k]] = adjusted[k];
   std::vector<double> shifts = rep.shiftDeg;
@@ -175,6 +178,11 @@ void adjustRegistered(const Site& site, const Recording& rec, int64_t fromFrame,
       "%.2f -> %.2f px; moved median %.3f, largest %.3f deg\n",
       toAdjust.size(), reg.helperLandmarks.size(), rep.frames, rep.observations, rep.rejected,
       rep.rmsBeforePx, rep.rmsAfterPx, shifts[shifts.size() / 2], shifts.back());
+  if (!rep.thetaSVNote.empty()) std::printf("%s\n", rep.thetaSVNote.c_str());
+  if (!rep.thetaSVEstimated) return std::nullopt;
+  std::printf("theta_SV %.4f deg (std %.4f, was %.4f) from the adjustment\n", rep.thetaSVDeg,
+              rep.thetaSVSigmaDeg, site.calibration.thetaSVDeg);
+  return rep.thetaSVDeg;
 }
 
 }  // namespace
@@ -261,6 +269,11 @@ int main(int argc, char** argv) {
       ->add_option("--adjust", adjustName,
                    "after the registration, adjust all landmark directions together over the "
                    "recording (docs/landmarks.md)")
+      ->check(CLI::IsMember({"on", "off"}));
+  std::string adjustThetaName = "on";
+  cmdAuto
+      ->add_option("--adjust-theta-sv", adjustThetaName,
+                   "solve for theta_SV in the adjustment too (a site without landmarks only)")
       ->check(CLI::IsMember({"on", "off"}));
 
   // set-theta-sv
@@ -602,7 +615,15 @@ int main(int argc, char** argv) {
       }
       RegistrationReport reg;
       std::vector<Landmark> registered = registerLandmarksInOrder(s, rec, chosen, frame, &reg);
-      if (adjustName == "on") adjustRegistered(s, rec, frame, reg, registered);
+      if (adjustName == "on") {
+        const bool withTheta = adjustThetaName == "on";
+        if (withTheta && !s.landmarks.empty())
+          std::printf("theta_SV kept: the site's %zu landmarks were captured at it\n",
+                      s.landmarks.size());
+        if (const auto theta =
+                adjustRegistered(s, rec, frame, reg, withTheta && s.landmarks.empty(), registered))
+          doc.execute(commands::setThetaSV(*theta));
+      }
       std::vector<bool> used(chosen.size(), false);
       std::vector<Landmark> keep;
       for (size_t i = 0; i < primaries; ++i) {

@@ -35,6 +35,14 @@ struct LandmarkAdjustmentOptions {
   double anchorSigmaDeg = 0.005;       // the correction at the calibration frame
   double landmarkPriorSigmaDeg = 2.0;  // keeps a landmark seen in few frames near its capture
   int iterations = 8;
+  // theta_SV solved for as well (a theta_SV error shows as roll proportional to pitch, which
+  // every frame with a landmark observes); only for a site without landmarks of its own,
+  // whose directions were taken at the old theta_SV.
+  bool estimateThetaSV = false;
+  double thetaSVPriorSigmaDeg = 3.0;  // around the site's theta_SV
+  // A theta_SV seen less sharply than this is kept as the site has it (an operator's by eye,
+  // or estimate-theta-sv's, is as good) and the landmarks are solved for without it.
+  double thetaSVMaxSigmaDeg = 0.25;
   std::function<void(int64_t frame, int64_t lastFrame)> progress;  // optional
 };
 
@@ -44,15 +52,19 @@ struct LandmarkAdjustmentReport {
   int frames = 0;        // frames whose matches were used
   int observations = 0;  // matches used
   int rejected = 0;      // matches left out (beyond rejectPx)
-  double rmsBeforePx = 0.0, rmsAfterPx = 0.0;  // of the kept matches
-  std::vector<double> shiftDeg;                // per landmark given: how far it moved
+  double rmsBeforePx = 0.0, rmsAfterPx = 0.0;      // of the kept matches
+  std::vector<double> shiftDeg;                    // per landmark given: how far it moved
+  bool thetaSVEstimated = false;                   // thetaSVDeg is the adjusted theta_SV
+  double thetaSVDeg = 0.0, thetaSVSigmaDeg = 0.0;  // sigma also when it was kept
+  std::string thetaSVNote;                         // why theta_SV was kept, when it was asked for
 };
 
 // Adjusts `landmarks` (those the site does not have yet) with `helpers` (moved too, then
 // dropped), replaying `recording` from fromFrame, the calibration frame, with the site's
 // calibration and matcher. The site's own landmarks are held where they are. Returns the
 // landmarks with their directions (and capture orientations) adjusted; unchanged when the
-// report is not ok.
+// report is not ok. With options.estimateThetaSV the landmarks belong to the calibration
+// with report->thetaSVDeg (SensorCalibration::setThetaSV), which the caller must then set.
 std::vector<Landmark> adjustLandmarks(const Site& site, const Recording& recording,
                                       const std::vector<Landmark>& landmarks,
                                       const std::vector<Landmark>& helpers, int64_t fromFrame,

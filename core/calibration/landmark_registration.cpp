@@ -47,6 +47,11 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
   // such a moment waits (pending) and is found again, by a wide search around where its
   // first capture predicts it, in the next frame that is.
   constexpr int64_t kCalibrationFreshFrames = 30;
+  // Where the calibration view has nothing to match (a sky, a low sun: the sunset panorama)
+  // the chain starts from the first corners the head turns to, if it does within 10 s: the
+  // gyro's error after one turn is small next to a landmark never registered, and the
+  // adjustment (landmark_adjustment.h) ties them back to the calibration frame.
+  constexpr int64_t kCalibrationFirstLandmarkFrames = 300;
   struct Pending {
     size_t index;
     TangentFrame tangent;
@@ -96,7 +101,9 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
         toMatrix(*sensorAt(recording.sensor(), tNs + site.calibration.sensorLatencyNs())));
     const FrameResult result = corrector.processFrame(tNs, image, R_sensor);
     const Mat3 R_corrected = corrector.correction().apply(R_sensor);
-    const bool current = result.used > 0 || f - first <= kCalibrationFreshFrames;
+    const bool chainEmpty = site.landmarks.empty() && rep.registered == 0 && rep.helpers == 0;
+    const bool current = result.used > 0 || f - first <= kCalibrationFreshFrames ||
+                         (chainEmpty && f - first <= kCalibrationFirstLandmarkFrames);
     if (current) {
       for (size_t k = 0; k < pending.size();) {
         Vec2 pixel;
