@@ -1,7 +1,8 @@
 // The real per-frame correction step, DriftCorrector::processFrame, with 10 and with 30
 // landmarks in view (a site may carry more than 10; each costs about 2 us): patch geometry, target
 // sampling (roll and perspective removed), SSD matching and the paper-mode update, on a view
-// rendered from a synthetic textured panorama.
+// rendered from a synthetic textured panorama; and the same landmarks' target sampling and
+// matching built from OpenCV, the baseline of the same run.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgproc.hpp>
@@ -104,6 +105,62 @@ BENCHMARK(BM_Correct_DriftCorrectorFull)
     ->Args({10, 1})
     ->Args({30, 0})
     ->Args({30, 1})
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(10)
+    ->ReportAggregatesOnly(true);
+
+// The baseline: per landmark, the target around its prediction cut with cv::warpAffine
+// (the tangent-plane axes as the inverse map, the same (N + 2m) x (N + 2n) window),
+// cv::matchTemplate (TM_SQDIFF) and cv::minMaxLoc: integer peaks, no update, so it is the
+// lower bound of the same work done with OpenCV.
+void BM_Correct_OpenCvBaseline(benchmark::State& state) {
+  const Scene& s = scene();
+  const size_t count = static_cast<size_t>(state.range(0));
+  if (s.landmarks.size() < count) {
+    state.SkipWithError("could not capture the landmarks");
+    return;
+  }
+  const PinholeCamera camera(s.view->intrinsics());
+  const CompensatorOptions options;
+  std::vector<TangentFrame> tangents;
+  for (size_t i = 0; i < count; ++i)
+    tangents.push_back(*TangentFrame::of(s.landmarks[i].directionC0));
+  cv::Mat target, scores;
+  auto step = [&]() {
+    int found = 0;
+    for (size_t i = 0; i < count; ++i) {
+      const cv::Mat& tmpl = s.landmarks[i].tmpl;
+      const PatchGeometry g = patchGeometry(camera, tangents[i], s.sensor);
+      if (!g.valid) continue;
+      const cv::Size size(tmpl.cols + 2 * options.searchHalfWidthPx,
+                          tmpl.rows + 2 * options.searchHalfHeightPx);
+      const double halfW = 0.5 * (size.width - 1), halfH = 0.5 * (size.height - 1);
+      const Eigen::Matrix2d& a = g.axes;
+      const cv::Matx23d targetToImage(
+          a(0, 0), a(0, 1), g.centrePx.x() - a(0, 0) * halfW - a(0, 1) * halfH,  //
+          a(1, 0), a(1, 1), g.centrePx.y() - a(1, 0) * halfW - a(1, 1) * halfH);
+      cv::warpAffine(s.frame, target, targetToImage, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                     cv::BORDER_CONSTANT);
+      cv::matchTemplate(target, tmpl, scores, cv::TM_SQDIFF);
+      double minSsd = 0;
+      cv::Point minLoc;
+      cv::minMaxLoc(scores, &minSsd, nullptr, &minLoc);
+      // a peak on the window's border is no match
+      found +=
+          minLoc.x > 0 && minLoc.x < scores.cols - 1 && minLoc.y > 0 && minLoc.y < scores.rows - 1;
+    }
+    return found;
+  };
+  for (int i = 0; i < 200; ++i) step();  // warm up
+  for (auto _ : state) {
+    const int found = step();
+    benchmark::DoNotOptimize(found);
+    if (found != static_cast<int>(count)) state.SkipWithError("a landmark was not found");
+  }
+}
+BENCHMARK(BM_Correct_OpenCvBaseline)
+    ->Arg(10)
+    ->Arg(30)
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(10)
     ->ReportAggregatesOnly(true);
