@@ -63,7 +63,16 @@ if ! "$bin/vantage-site" --help 2>/dev/null | grep -q estimate-theta-sv; then
        "is not in this build); cannot estimate theta_SV" >&2
   exit 3
 fi
-"$bin/vantage-site" estimate-theta-sv "$site" --recording "$rec" --tilt-knot-s 10
+# Where the recording's views do not show it well enough the estimate refuses; the landmark
+# adjustment of step 5 then estimates it from the landmarks instead (docs/landmarks.md).
+if ! theta_out=$("$bin/vantage-site" estimate-theta-sv "$site" --recording "$rec" \
+    --tilt-knot-s 10 2>&1); then
+  echo "$theta_out"
+  grep -q "not observable" <<< "$theta_out" || exit 1
+  echo "experiment.sh: theta_SV left to the landmark adjustment"
+else
+  echo "$theta_out"
+fi
 
 # 5. Landmarks from the hold on (the first ones are registered in the calibration view).
 "$bin/vantage-site" auto-landmarks "$site" --recording "$rec" --count "$landmarks" \
