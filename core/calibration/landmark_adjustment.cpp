@@ -20,7 +20,7 @@ struct AdjustedFrame {
   Mat3 R_ST = Mat3::Identity();
   Eigen::Vector3d correctionDeg = Eigen::Vector3d::Zero();  // roll, pitch, azimuth offsets
   struct Match {
-    int landmark;  // index into the adjustment's landmarks
+    int landmark;  // index into the adjustment's landmarks; -1 - k: the site's k-th (held)
     Vec3 ray;      // the matched pixel's unit direction in the camera
     bool kept = true;
   };
@@ -28,23 +28,25 @@ struct AdjustedFrame {
 };
 
 // Rotation of a frame at correction c (deg) with theta_SV at thetaSVDeg, as the runtime's
-// full mode applies a correction to the sensor's Euler angles, and its derivatives (per rad)
-// by c (dR[0..2]) and by theta_SV (dR[3]).
+// full mode applies a correction to the sensor's Euler angles.
 Mat3 rotationAt(SensorCalibration calibration, double thetaSVDeg, const Mat3& R_ST,
+                const Eigen::Vector3d& cDeg) {
+  calibration.setThetaSV(thetaSVDeg);
+  const EulerZXY e = toEuler(calibration.viewFromSensor(R_ST));
+  return fromEuler(e.rollDeg + cDeg(0), e.pitchDeg + cDeg(1), e.azimuthDeg + cDeg(2));
+}
+
+// The same with its derivatives (per rad) by c (dR[0..2]) and by theta_SV (dR[3]).
+Mat3 rotationAt(const SensorCalibration& calibration, double thetaSVDeg, const Mat3& R_ST,
                 const Eigen::Vector3d& cDeg, Mat3 dR[4]) {
   constexpr double kStepDeg = 1e-4;
-  auto model = [&](double theta, const Eigen::Vector3d& c) {
-    calibration.setThetaSV(theta);
-    const EulerZXY e = toEuler(calibration.viewFromSensor(R_ST));
-    return fromEuler(e.rollDeg + c(0), e.pitchDeg + c(1), e.azimuthDeg + c(2));
-  };
-  const Mat3 R = model(thetaSVDeg, cDeg);
+  const Mat3 R = rotationAt(calibration, thetaSVDeg, R_ST, cDeg);
   for (int j = 0; j < 3; ++j) {
     Eigen::Vector3d c = cDeg;
     c(j) += kStepDeg;
-    dR[j] = (model(thetaSVDeg, c) - R) / degToRad(kStepDeg);
+    dR[j] = (rotationAt(calibration, thetaSVDeg, R_ST, c) - R) / degToRad(kStepDeg);
   }
-  dR[3] = (model(thetaSVDeg + kStepDeg, cDeg) - R) / degToRad(kStepDeg);
+  dR[3] = (rotationAt(calibration, thetaSVDeg + kStepDeg, R_ST, cDeg) - R) / degToRad(kStepDeg);
   return R;
 }
 
@@ -71,15 +73,14 @@ std::vector<Landmark> adjustLandmarks(const Site& site, const Recording& recordi
                   " frames)");
   if (options.frameStep < 1 || options.searchHalfPx < 1 || options.iterations < 1 ||
       !(options.huberPx > 0) || !(options.rejectPx > options.huberPx) ||
-      !(options.anchorSigmaDeg > 0) || !(options.landmarkPriorSigmaDeg > 0))
+      !(options.anchorSigmaDeg > 0) || !(options.landmarkPriorSigmaDeg > 0) ||
+      (options.estimateThetaSV &&
+       (!(options.thetaSVPriorSigmaDeg > 0) || !(options.thetaSVMaxSigmaDeg > 0))))
     return refuse("invalid adjustment options");
   if (options.estimateThetaSV && !site.landmarks.empty())
     return refuse("theta_SV cannot be adjusted: the site's " +
                   std::to_string(site.landmarks.size()) +
                   " landmarks were captured at its current theta_SV");
-  if (options.estimateThetaSV &&
-      (!(options.thetaSVPriorSigmaDeg > 0) || !(options.thetaSVMaxSigmaDeg > 0)))
-    return refuse("invalid adjustment options");
 
   // The landmarks solved for: the given ones, then the helpers; the site's are held.
   std::vector<Landmark> all = landmarks;
@@ -93,9 +94,13 @@ std::vector<Landmark> adjustLandmarks(const Site& site, const Recording& recordi
   }
   const int free = static_cast<int>(all.size());
   std::vector<Landmark> tracked = site.landmarks;
-  for (const Landmark& lm : site.landmarks) {
-    if (indexOfId.count(lm.id))
-      return refuse("landmark " + std::to_string(lm.id) + " is in the site already");
+  // A held landmark's matches pin their frame as a free one's do: index -1 - k for the
+  // site's k-th landmark.
+  for (size_t k = 0; k < site.landmarks.size(); ++k) {
+    const int id = site.landmarks[k].id;
+    if (indexOfId.count(id))
+      return refuse("landmark " + std::to_string(id) + " is in the site already");
+    indexOfId.emplace(id, -1 - static_cast<int>(k));
   }
   tracked.insert(tracked.end(), all.begin(), all.end());
 
@@ -128,16 +133,9 @@ std::vector<Landmark> adjustLandmarks(const Site& site, const Recording& recordi
     frame.correctionDeg = Eigen::Vector3d(c.rollDeg, c.pitchDeg, c.azimuthDeg);
     for (const LandmarkObservation& o : result.landmarks) {
       if (!o.reliable) continue;
-      int index = 0;
-      if (const auto at = indexOfId.find(o.id); at != indexOfId.end()) {
-        index = at->second;
-      } else {  // a held landmark: its matches pin the frame as a free one's do
-        const auto held = std::find_if(site.landmarks.begin(), site.landmarks.end(),
-                                       [&](const Landmark& lm) { return lm.id == o.id; });
-        if (held == site.landmarks.end()) continue;
-        index = -1 - static_cast<int>(held - site.landmarks.begin());
-      }
-      frame.matches.push_back({index, camera.backProject(o.observedPx)});
+      const auto at = indexOfId.find(o.id);
+      if (at == indexOfId.end()) continue;
+      frame.matches.push_back({at->second, camera.backProject(o.observedPx)});
     }
     frames.push_back(std::move(frame));
   }
@@ -165,9 +163,8 @@ std::vector<Landmark> adjustLandmarks(const Site& site, const Recording& recordi
   auto rms = [&]() {
     double sum = 0.0;
     int n = 0;
-    Mat3 dR[4];
     for (const AdjustedFrame& fr : frames) {
-      const Mat3 R = rotationAt(site.calibration, thetaSVDeg, fr.R_ST, fr.correctionDeg, dR);
+      const Mat3 R = rotationAt(site.calibration, thetaSVDeg, fr.R_ST, fr.correctionDeg);
       for (const auto& m : fr.matches) {
         if (!m.kept) continue;
         sum += (R * directionOf(m.landmark) - m.ray).squaredNorm();
@@ -192,9 +189,8 @@ std::vector<Landmark> adjustLandmarks(const Site& site, const Recording& recordi
     const int nUnknowns = thetaCol + (withTheta ? 1 : 0);
     for (int iter = 0; iter < options.iterations; ++iter) {
       if (iter == 1) {  // once the first solve has moved the landmarks: drop the mismatches
-        Mat3 dR[4];
         for (AdjustedFrame& fr : frames) {
-          const Mat3 R = rotationAt(site.calibration, thetaSVDeg, fr.R_ST, fr.correctionDeg, dR);
+          const Mat3 R = rotationAt(site.calibration, thetaSVDeg, fr.R_ST, fr.correctionDeg);
           for (auto& m : fr.matches)
             m.kept = (R * directionOf(m.landmark) - m.ray).norm() * focalPx <= options.rejectPx;
         }
@@ -361,9 +357,8 @@ std::vector<Landmark> adjustLandmarks(const Site& site, const Recording& recordi
     const auto sample =
         sensorAt(recording.sensor(), out[i].captureTNs + site.calibration.sensorLatencyNs());
     if (sample && std::abs(near->tNs - out[i].captureTNs) <= 100'000'000) {
-      Mat3 dR[4];
       out[i].captureR_VW =
-          rotationAt(site.calibration, thetaSVDeg, toMatrix(*sample), near->correctionDeg, dR);
+          rotationAt(site.calibration, thetaSVDeg, toMatrix(*sample), near->correctionDeg);
       out[i].captureRollDeg = toEuler(out[i].captureR_VW).rollDeg;
     }
   }

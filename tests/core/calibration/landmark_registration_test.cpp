@@ -29,11 +29,18 @@ double medianOf(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// The true direction of the feature a landmark's template shows.
+Vec3 trueDirection(const Landmark& lm, const Simulator& sim) {
+  return (sim.trueR_VW(lm.captureTNs).transpose() * (lm.captureR_VW * lm.directionC0)).normalized();
+}
+
+double angleDeg(const Vec3& a, const Vec3& b) {
+  return radToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
+}
+
 // How far a landmark's direction is from the true direction of the pixel it was taken at.
 double directionErrorDeg(const Landmark& lm, const Simulator& sim) {
-  const Vec3 inCamera = lm.captureR_VW * lm.directionC0;
-  const Vec3 truth = sim.trueR_VW(lm.captureTNs).transpose() * inCamera;
-  return radToDeg(std::acos(std::clamp(truth.normalized().dot(lm.directionC0), -1.0, 1.0)));
+  return angleDeg(trueDirection(lm, sim), lm.directionC0);
 }
 
 // A 40 s simulated recording, its true calibration, eight chosen landmarks and their chained
@@ -135,11 +142,6 @@ TEST_F(ChainedRegistration, RecapturesDriftedLandmarksAtTheCorrectedOrientation)
   EXPECT_LT(medianOf(after), medianOf(before) / 10);
 }
 
-// The true direction of the feature a landmark's template shows.
-Vec3 trueDirection(const Landmark& lm, const Simulator& sim) {
-  return (sim.trueR_VW(lm.captureTNs).transpose() * (lm.captureR_VW * lm.directionC0)).normalized();
-}
-
 // The landmark as a capture orientation `deg` too low in pitch leaves it: the same pixel,
 // its direction raised by `deg`.
 Landmark registeredOff(Landmark lm, double deg) {
@@ -149,10 +151,6 @@ Landmark registeredOff(Landmark lm, double deg) {
   lm.directionC0 = Q * lm.directionC0;
   lm.captureR_VW = lm.captureR_VW * Q.transpose();
   return lm;
-}
-
-double angleDeg(const Vec3& a, const Vec3& b) {
-  return radToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
 }
 
 TEST_F(ChainedRegistration, AdjustmentBringsBackLandmarksRegisteredOff) {
