@@ -41,7 +41,8 @@ int run(int argc, char** argv) {
       "vantage-track: runs the drift compensation over a recording (or the simulator) and "
       "writes the orientation per frame, the registration error against the truth, a summary "
       "and a plot."};
-  std::string sitePath, recordingDir, outDir, modeName, scoreName, landmarkRollName, panoramaPath;
+  std::string sitePath, recordingDir, outDir, modeName, scoreName, landmarkRollName,
+      azimuthModelName, panoramaPath;
   cli::SimulatorFlags sim;
   bool simulate = false, bench = false, quiet = false;
   double warnAfterSec = 10.0;
@@ -56,6 +57,10 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"ssd", "zncc"}));
   app.add_option("--landmark-roll", landmarkRollName,
                  "Full mode: measure each template's in-plane rotation (default: the site's)")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--azimuth-model", azimuthModelName,
+                 "Full mode: estimate the sensor's azimuth gain and drift rate (default: the "
+                 "site's)")
       ->check(CLI::IsMember({"on", "off"}));
   auto* simulateOpt =
       app.add_flag("--simulate", simulate, "Run on the in-process simulator, no frames written");
@@ -96,6 +101,7 @@ int run(int argc, char** argv) {
   if (scoreName == "ssd") compensatorOptions.match.score = MatchScore::kSsd;
   if (scoreName == "zncc") compensatorOptions.match.score = MatchScore::kZncc;
   if (!landmarkRollName.empty()) compensatorOptions.landmarkRoll = landmarkRollName == "on";
+  if (!azimuthModelName.empty()) compensatorOptions.azimuthModel = azimuthModelName == "on";
   options.compensator = compensatorOptions;
   options.checkCols = checkCols;
   options.checkRows = checkRows;

@@ -77,6 +77,8 @@ add_library(vantage_runtime SHARED
   vision/view_registration.h
   vision/wireframe_alignment.cpp
   vision/wireframe_alignment.h
+  runtime/correction_filter.cpp
+  runtime/correction_filter.h
   runtime/drift_compensator.cpp
   runtime/drift_compensator.h
   runtime/drift_corrector.cpp

@@ -10,11 +10,6 @@ namespace vantage {
 
 namespace {
 
-// What full mode assumes of offsets it knows nothing about: 1 deg (1 sigma) each, about
-// the tilt error of a good sensor.
-const Eigen::Matrix3d kUnknownCovarianceRad2 =
-    Eigen::Vector3d::Constant(degToRad(1.0) * degToRad(1.0)).asDiagonal();
-
 double median(std::vector<double> v) {
   const size_t mid = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + static_cast<long>(mid), v.end());
@@ -93,23 +88,42 @@ std::string CompensatorOptions::check() const {
         << reacquireHalfRangePx;
   else if (!(match.minSimilarity > -1 && match.minSimilarity < 1))
     err << "minSimilarity must be in (-1, 1), got " << match.minSimilarity;
-  else if (!(azimuthWalkDegPerSqrtSec > 0) || !(tiltWalkDegPerSqrtSec > 0) || !(matchSigmaPx > 0) ||
-           !(innovationGateSigma > 0))
+  else if (!(azimuthWalkDegPerSqrtSec > 0) || !(modelledAzimuthWalkDegPerSqrtSec > 0) ||
+           !(tiltWalkDegPerSqrtSec > 0) || !(matchSigmaPx > 0) || !(innovationGateSigma > 0))
     err << "the filter's walks, match sigma and gate must be positive";
   else if (!(landmarkRollSigmaDeg > 0))
     err << "landmarkRollSigmaDeg must be positive, got " << landmarkRollSigmaDeg;
+  else if (const std::string f = filterOptions().check(); !f.empty())
+    err << f;
   return err.str();
+}
+
+CorrectionFilterOptions CompensatorOptions::filterOptions() const {
+  CorrectionFilterOptions f;
+  f.azimuthWalkDegPerSqrtSec =
+      azimuthModel ? modelledAzimuthWalkDegPerSqrtSec : azimuthWalkDegPerSqrtSec;
+  f.tiltWalkDegPerSqrtSec = tiltWalkDegPerSqrtSec;
+  f.azimuthModel = azimuthModel;
+  f.gainSigma = gainSigma;
+  f.rateSigmaDegPerSec = rateSigmaDegPerSec;
+  f.sensorNoiseDeg = sensorNoiseDeg;
+  return f;
 }
 
 Mat3 DriftCorrection::apply(const Mat3& R_VW_sensor) const {
   const EulerZXY e = toEuler(R_VW_sensor);
-  return fromEuler(e.rollDeg + rollDeg, e.pitchDeg + pitchDeg, e.azimuthDeg + azimuthDeg);
+  const double followDeg =
+      azimuthGain == 0.0 ? 0.0 : azimuthGain * wrapDeg(e.azimuthDeg - referenceSensorAzimuthDeg);
+  return fromEuler(e.rollDeg + rollDeg, e.pitchDeg + pitchDeg,
+                   e.azimuthDeg + azimuthDeg + followDeg);
 }
 
 DriftCorrector::DriftCorrector(const CameraIntrinsics& camera, std::vector<Landmark> landmarks,
                                const CompensatorOptions& options)
-    : camera_(camera), landmarks_(std::move(landmarks)), options_(options) {
-  covarianceRad2_ = kUnknownCovarianceRad2;
+    : camera_(camera),
+      landmarks_(std::move(landmarks)),
+      options_(options),
+      filter_(options.filterOptions()) {
   rebuildTracked();
 }
 
@@ -132,7 +146,18 @@ void DriftCorrector::addLandmark(const Landmark& landmark) {
 
 void DriftCorrector::setCorrection(const DriftCorrection& c) {
   correction_ = c;
-  covarianceRad2_ = kUnknownCovarianceRad2;
+  if (options_.mode != CorrectionMode::kFull) return;
+  filter_.resetOffsets(Eigen::Vector3d(c.rollDeg, c.pitchDeg, c.azimuthDeg));
+  takeFilterCorrection();
+}
+
+void DriftCorrector::takeFilterCorrection() {
+  const Eigen::Vector3d x = filter_.offsetsDeg();
+  correction_.rollDeg = x(0);
+  correction_.pitchDeg = x(1);
+  correction_.azimuthDeg = wrapDeg(x(2));
+  correction_.azimuthGain = filter_.gain();
+  if (lastSensorAzimuthDeg_) correction_.referenceSensorAzimuthDeg = *lastSensorAzimuthDeg_;
 }
 
 bool DriftCorrector::observe(const Tracked& t, const cv::Mat& image, const Mat3& R_pred, bool wide,
@@ -187,19 +212,21 @@ FrameResult DriftCorrector::processFrame(int64_t tNs, const cv::Mat& image,
   const auto start = std::chrono::steady_clock::now();
   FrameResult r;
   r.tNs = tNs;
-  r.before = correction_;
   const bool wide = options_.reacquire && lost();
   r.reacquiring = wide;
-  // The offsets wander between frames (the filter's prediction step).
-  if (lastTNs_ && tNs > *lastTNs_) {
-    const double dtSec = static_cast<double>(tNs - *lastTNs_) * 1e-9;
-    const double az = degToRad(options_.azimuthWalkDegPerSqrtSec);
-    const double tilt = degToRad(options_.tiltWalkDegPerSqrtSec);
-    covarianceRad2_ += Eigen::Vector3d(tilt * tilt, tilt * tilt, az * az).asDiagonal() * dtSec;
-    covarianceRad2_ = covarianceRad2_.cwiseMin(kUnknownCovarianceRad2(0, 0));
+  if (options_.mode == CorrectionMode::kFull) {
+    // The filter's prediction step: the offsets follow the sensor's turn and wander.
+    const double sensorAzimuthDeg = toEuler(R_VW_sensor).azimuthDeg;
+    if (lastTNs_ && tNs > *lastTNs_)
+      filter_.predict(
+          static_cast<double>(tNs - *lastTNs_) * 1e-9,
+          lastSensorAzimuthDeg_ ? wrapDeg(sensorAzimuthDeg - *lastSensorAzimuthDeg_) : 0.0);
+    lastSensorAzimuthDeg_ = sensorAzimuthDeg;
+    if (wide) filter_.resetOffsets(filter_.offsetsDeg());
+    takeFilterCorrection();
   }
   lastTNs_ = tNs;
-  if (wide) covarianceRad2_ = kUnknownCovarianceRad2;
+  r.before = correction_;
   const Mat3 R_pred = correction_.apply(R_VW_sensor);  // step 1 of 3.4
   r.landmarks.reserve(tracked_.size());
   for (const Tracked& t : tracked_) {
@@ -334,6 +361,7 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
   // A match is a unit direction accurate to matchSigmaPx at the focal length.
   const double sigmaRad = options_.matchSigmaPx / patchFocalPx(camera_.intrinsics());
   const double weight = 1.0 / (sigmaRad * sigmaRad);
+  const Eigen::Matrix3d prior = filter_.frameCovarianceRad2();
   // Innovation gate against the prediction: a landmark far outside what the filter's
   // uncertainty and the match accuracy allow is a mismatch, even when it is alone.
   {
@@ -348,14 +376,14 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
         // The rotation alone is gated: a landmark whose direction agrees still counts.
         const Eigen::RowVector3d a = rollJacobian(x0, tracked_[idx[k]].tangent, obs.axes).second;
         const double sigma = degToRad(obs.rollSigmaDeg);
-        const double varianceRad2 = a * covarianceRad2_ * a.transpose() + sigma * sigma;
+        const double varianceRad2 = a * prior * a.transpose() + sigma * sigma;
         const double nu = degToRad(obs.rollDeg);
         obs.rollUsed = nu * nu <= gate * gate * varianceRad2;
       }
       Eigen::Matrix3d J;
       for (int j = 0; j < 3; ++j) J.col(j) = dR[j] * dC0;
       const Eigen::Matrix3d S =
-          J * covarianceRad2_ * J.transpose() + Eigen::Matrix3d::Identity() * (sigmaRad * sigmaRad);
+          J * prior * J.transpose() + Eigen::Matrix3d::Identity() * (sigmaRad * sigmaRad);
       const Vec3 innovation = observedCam[k] - R0 * dC0;
       const double squaredSigma = innovation.dot(S.ldlt().solve(innovation));
       if (wide || squaredSigma <= gate * gate) {
@@ -373,7 +401,7 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
   // Gauss-Newton on the matches with the filter's prediction as prior: offsets the
   // landmarks do not pin down (roll with landmarks close together, anything with one
   // landmark) stay where the prediction has them.
-  const Eigen::Matrix3d priorInfo = covarianceRad2_.inverse();
+  const Eigen::Matrix3d priorInfo = prior.inverse();
   Eigen::Matrix3d JtJ;
   for (int iter = 0; iter < 4; ++iter) {
     Mat3 dR[3];
@@ -403,7 +431,10 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
   const Eigen::Vector3d step = x - x0;
   if (!x.allFinite()) return false;
   if (!wide && step.cwiseAbs().maxCoeff() > options_.maxStepDeg) return false;
-  covarianceRad2_ = JtJ.inverse();
+  // The filter takes what the matches added to the prior; the frame's correction is the
+  // fit itself, which follows the sensor's noise on this reading too.
+  filter_.takeFrame(x, JtJ - priorInfo);
+  takeFilterCorrection();
   correction_.rollDeg = x(0);
   correction_.pitchDeg = x(1);
   correction_.azimuthDeg = wrapDeg(x(2));

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/runtime/correction_filter.h"
 #include "core/vision/landmark.h"
 #include "core/vision/template_rotation.h"
 
@@ -45,6 +46,17 @@ struct CompensatorOptions {
   double tiltWalkDegPerSqrtSec = 0.1;
   double matchSigmaPx = 0.3;
   double innovationGateSigma = 6.0;
+  // Full mode: the filter also estimates the sensor's azimuth gain (scale-factor) error and
+  // drift rate (core/runtime/correction_filter.h), which carry the azimuth through sectors
+  // with no landmark; the initial sigmas are of a MEMS-class sensor's errors. The azimuth
+  // offset then wanders by the smaller walk: what the gain and the rate leave (measured in
+  // docs/results.md, "The azimuth model"; with the larger walk the gain came out 2x the
+  // sensor's).
+  bool azimuthModel = true;
+  double modelledAzimuthWalkDegPerSqrtSec = 0.03;
+  double gainSigma = 0.02;
+  double rateSigmaDegPerSec = 0.02;
+  double sensorNoiseDeg = 0.05;  // the sensor's white noise per reading and angle
   // Full mode: each match also measures the template's in-plane rotation
   // (core/vision/template_rotation.h), so that one landmark observes roll as well as azimuth
   // and pitch. Its sigma is the fit's own, at least landmarkRollSigmaDeg (the template's
@@ -57,14 +69,21 @@ struct CompensatorOptions {
 
   // Empty when valid, else what is wrong.
   std::string check() const;
+  // The full mode's filter with these walks and sigmas.
+  CorrectionFilterOptions filterOptions() const;
 };
 
 // Offsets added to the sensor's Euler angles of R_VW: the corrected orientation is
 // (phi + roll, psi + pitch, theta + azimuth). Paper mode only moves azimuth (theta_d).
+// Full mode's filter adds its gain: the azimuth offset then moves by azimuthGain times the
+// sensor's turn from referenceSensorAzimuthDeg, its azimuth at the frame of the offsets, so
+// that the correction follows the sensor's scale-factor error between frames too.
 struct DriftCorrection {
   double azimuthDeg = 0.0;
   double pitchDeg = 0.0;
   double rollDeg = 0.0;
+  double azimuthGain = 0.0;
+  double referenceSensorAzimuthDeg = 0.0;
   Mat3 apply(const Mat3& R_VW_sensor) const;
 };
 
@@ -129,6 +148,8 @@ class DriftCorrector {
   void setCorrection(const DriftCorrection& c);
   const std::vector<Landmark>& landmarks() const { return landmarks_; }
   const CompensatorOptions& options() const { return options_; }
+  // Full mode's estimator: the offsets, the gain and the rate with their covariance.
+  const CorrectionFilter& filter() const { return filter_; }
   const PinholeCamera& camera() const { return camera_; }
   bool lost() const { return framesWithoutUpdate_ >= options_.lostAfterFrames; }
 
@@ -143,16 +164,17 @@ class DriftCorrector {
   void rebuildTracked();
   bool updatePaper(FrameResult& r, const Mat3& R_sensor, bool wide);
   bool updateFull(FrameResult& r, const Mat3& R_sensor, bool wide);
+  // correction_ from the filter, referred to the sensor's azimuth of the current frame.
+  void takeFilterCorrection();
 
   PinholeCamera camera_;
   std::vector<Landmark> landmarks_;
   std::vector<Tracked> tracked_;
   CompensatorOptions options_;
   DriftCorrection correction_;
-  // Full mode: covariance of (roll, pitch, azimuth) offsets in rad^2, and when it was last
-  // propagated.
-  Eigen::Matrix3d covarianceRad2_;
+  CorrectionFilter filter_;  // full mode
   std::optional<int64_t> lastTNs_;
+  std::optional<double> lastSensorAzimuthDeg_;
   int framesWithoutUpdate_ = 0;
   cv::Mat target_;  // reused buffer
 };

@@ -619,6 +619,8 @@ std::optional<int> readMatcher(const Node& m, SiteMatcher& out) {
   take(m.number("reacquire_agreement_deg", 0, 180), t.reacquireAgreementDeg);
   // Optional: off in sites written before it, as by default.
   if (const Node r = m.get("landmark_roll", false)) take(r.asBool(), t.landmarkRoll);
+  // Optional: on when absent, the runtime's default, in sites written before it too.
+  if (const Node r = m.get("azimuth_model", false)) take(r.asBool(), t.azimuthModel);
   if (ok) {
     const std::string why = t.check();
     if (!why.empty()) m.fail(why);
@@ -1152,6 +1154,7 @@ class Writer {
     m["reacquire_half_range_px"] = t.reacquireHalfRangePx;
     m["reacquire_agreement_deg"] = num("/matcher/reacquire_agreement_deg", t.reacquireAgreementDeg);
     m["landmark_roll"] = t.landmarkRoll;
+    m["azimuth_model"] = t.azimuthModel;
     doc["matcher"] = m;
 
     ojson lms = ojson::array();

@@ -49,6 +49,7 @@ vantage_add_test(core/vision wireframe_alignment vision/wireframe_alignment_test
 vantage_add_test(core/vision ready_models vision/ready_models_test.cpp)
 
 # runtime/
+vantage_add_test(core/runtime correction_filter runtime/correction_filter_test.cpp)
 vantage_add_test(core/runtime drift_corrector runtime/drift_corrector_test.cpp)
 vantage_add_test(core/runtime observation_reason runtime/observation_reason_test.cpp)
 vantage_add_test(core/runtime drift_compensator runtime/drift_compensator_test.cpp)

@@ -133,6 +133,7 @@ Site makeSite(int n, int landmarks, unsigned seed) {
   s.matcher.compensator.reacquireHalfRangePx = 60;
   s.matcher.compensator.reacquireAgreementDeg = r.uniform(0.1, 0.5);
   s.matcher.compensator.landmarkRoll = seed % 2 == 0;
+  s.matcher.compensator.azimuthModel = seed % 3 != 0;
   for (int i = 0; i < landmarks; ++i) {
     Landmark lm;
     lm.id = 3 * i + 1;
@@ -197,6 +198,7 @@ void expectSameSite(const Site& a, const Site& b) {
   EXPECT_EQ(ta.reacquireHalfRangePx, tb.reacquireHalfRangePx);
   EXPECT_EQ(ta.reacquireAgreementDeg, tb.reacquireAgreementDeg);
   EXPECT_EQ(ta.landmarkRoll, tb.landmarkRoll);
+  EXPECT_EQ(ta.azimuthModel, tb.azimuthModel);
   ASSERT_EQ(a.landmarks.size(), b.landmarks.size());
   for (size_t i = 0; i < a.landmarks.size(); ++i) {
     const Landmark &la = a.landmarks[i], &lb = b.landmarks[i];
@@ -645,7 +647,9 @@ TEST(SiteFile, ReportsEveryMissingField) {
       // optional, 0 when absent (sites before it)
       "/calibration/sensor_latency_ms",
       // optional, off when absent (sites before it)
-      "/matcher/landmark_roll"};
+      "/matcher/landmark_roll",
+      // optional, on when absent
+      "/matcher/azimuth_model"};
   const json valid = validDoc();
   int checked = 0;
   std::function<void(const json&, const std::string&)> walk = [&](const json& v,
@@ -1177,6 +1181,23 @@ TEST(SiteFile, LandmarkRollRoundTripsAndIsOptional) {
   doc["matcher"]["landmark_roll"] = "yes";
   EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/matcher/landmark_roll",
                                                       "expected true or false, got a string")));
+}
+
+TEST(SiteFile, AzimuthModelRoundTripsAndIsOnWhenAbsent) {
+  json doc = validDoc();
+  doc["matcher"]["azimuth_model"] = false;
+  const Site off = parseSite(doc.dump(), "");
+  EXPECT_FALSE(off.matcher.compensator.azimuthModel);
+  TempDir dir;
+  const std::string path = dir / "site.json";
+  saveSite(off, path);
+  EXPECT_FALSE(loadSite(path).matcher.compensator.azimuthModel);
+  // Sites written before it get the runtime's default: on.
+  doc["matcher"].erase("azimuth_model");
+  EXPECT_TRUE(parseSite(doc.dump(), "").matcher.compensator.azimuthModel);
+  doc["matcher"]["azimuth_model"] = 1;
+  EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/matcher/azimuth_model",
+                                                      "expected true or false, got a number")));
 }
 
 }  // namespace
