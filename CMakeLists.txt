@@ -69,7 +69,7 @@ file(RELATIVE_PATH VANTAGE_LIB_FROM_BIN "/prefix/${CMAKE_INSTALL_BINDIR}"
 set(CMAKE_INSTALL_RPATH "$ORIGIN/${VANTAGE_LIB_FROM_BIN}")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(Threads REQUIRED)

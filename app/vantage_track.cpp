@@ -42,7 +42,7 @@ int run(int argc, char** argv) {
       "writes the orientation per frame, the registration error against the truth, a summary "
       "and a plot."};
   std::string sitePath, recordingDir, outDir, modeName, scoreName, landmarkRollName,
-      azimuthModelName, panoramaPath;
+      azimuthModelName, visualGyroName, panoramaPath;
   cli::SimulatorFlags sim;
   bool simulate = false, bench = false, quiet = false;
   double warnAfterSec = 10.0;
@@ -61,6 +61,10 @@ int run(int argc, char** argv) {
   app.add_option("--azimuth-model", azimuthModelName,
                  "Full mode: estimate the sensor's azimuth gain and drift rate (default: the "
                  "site's)")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--visual-gyro", visualGyroName,
+                 "Full mode: bridge frames without landmarks with the camera's own rotation "
+                 "(default: the site's)")
       ->check(CLI::IsMember({"on", "off"}));
   auto* simulateOpt =
       app.add_flag("--simulate", simulate, "Run on the in-process simulator, no frames written");
@@ -102,6 +106,7 @@ int run(int argc, char** argv) {
   if (scoreName == "zncc") compensatorOptions.match.score = MatchScore::kZncc;
   if (!landmarkRollName.empty()) compensatorOptions.landmarkRoll = landmarkRollName == "on";
   if (!azimuthModelName.empty()) compensatorOptions.azimuthModel = azimuthModelName == "on";
+  if (!visualGyroName.empty()) compensatorOptions.visualGyro = visualGyroName == "on";
   options.compensator = compensatorOptions;
   options.checkCols = checkCols;
   options.checkRows = checkRows;

@@ -75,6 +75,8 @@ add_library(vantage_runtime SHARED
   vision/wireframe.h
   vision/view_registration.cpp
   vision/view_registration.h
+  vision/visual_gyro.cpp
+  vision/visual_gyro.h
   vision/wireframe_alignment.cpp
   vision/wireframe_alignment.h
   runtime/correction_filter.cpp
@@ -156,7 +158,8 @@ set_property(SOURCE site/site_file.cpp capi/vantage_runtime.cpp APPEND PROPERTY
 # Its public headers need Eigen, OpenCV's core and nlohmann-json; the rest stays inside.
 target_link_libraries(vantage_runtime
   PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE vantage_warnings opencv_imgproc opencv_imgcodecs opencv_videoio TinyGLTF::TinyGLTF)
+  PRIVATE vantage_warnings opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video
+          TinyGLTF::TinyGLTF)
 if(NOT VANTAGE_SANITIZE)
   # Every symbol it uses is in what it links (the sanitizers' runtime is the executable's).
   target_link_options(vantage_runtime PRIVATE -Wl,--no-undefined)

@@ -107,6 +107,7 @@ std::vector<Landmark> adjustLandmarks(const Site& site, const Recording& recordi
   CompensatorOptions compensator = site.matcher.compensator;
   compensator.mode = CorrectionMode::kFull;
   compensator.landmarkRoll = false;
+  compensator.visualGyro = false;  // only the matches and a start for each frame are kept
   compensator.searchHalfWidthPx = std::max(compensator.searchHalfWidthPx, options.searchHalfPx);
   compensator.searchHalfHeightPx = std::max(compensator.searchHalfHeightPx, options.searchHalfPx);
   compensator.reacquireHalfRangePx =

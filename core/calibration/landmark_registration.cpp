@@ -31,6 +31,9 @@ std::vector<Landmark> registerLandmarksInOrder(const Site& site, const Recording
   // Not the templates' rotation: the chain then follows the roll error of the first
   // captures, and the landmarks were registered further off (docs/results.md).
   compensator.landmarkRoll = false;
+  // Nor the visual gyro: landmarks are registered only where matches make the correction
+  // current, and the chain is measured without it (docs/results.md).
+  compensator.visualGyro = false;
   DriftCorrector corrector(site.camera, site.landmarks, compensator);
   const CaptureOptions capture = captureOptionsOf(site.matcher);
 

@@ -167,7 +167,8 @@ std::string orientationCsv(const std::vector<ReplayFrame>& records) {
       "frame,t_ns,sensor_qw,sensor_qx,sensor_qy,sensor_qz,sensor_roll_deg,sensor_pitch_deg,"
       "sensor_azimuth_deg,corrected_qw,corrected_qx,corrected_qy,corrected_qz,"
       "corrected_roll_deg,corrected_pitch_deg,corrected_azimuth_deg,correction_azimuth_deg,"
-      "correction_pitch_deg,correction_roll_deg,visible,reliable,used,updated,cost_us\n";
+      "correction_pitch_deg,correction_roll_deg,visible,reliable,used,updated,cost_us,"
+      "visual_inliers\n";
   out.reserve(out.size() + records.size() * 240);
   for (const ReplayFrame& r : records) {
     out += std::to_string(r.frameIndex) + ',' + std::to_string(r.tNs);
@@ -177,7 +178,7 @@ std::string orientationCsv(const std::vector<ReplayFrame>& records) {
       out += ',' + fmt(v, "%.6f");
     out += ',' + std::to_string(r.visible) + ',' + std::to_string(r.reliable) + ',' +
            std::to_string(r.used) + ',' + (r.updated ? "1" : "0") + ',' + fmt(r.costUs, "%.1f") +
-           '\n';
+           ',' + std::to_string(r.visualInliers) + '\n';
   }
   return out;
 }

@@ -21,7 +21,8 @@ struct ReplayFrame {
   DriftCorrection correction;  // after this frame
   int visible = 0, reliable = 0, used = 0;
   bool updated = false;
-  double costUs = 0.0;  // the correction step (DriftCorrector::processFrame); 0 without sensor
+  int visualInliers = 0;  // the visual gyro's agreeing tracks when it bridged the frame, else 0
+  double costUs = 0.0;    // the correction step (DriftCorrector::processFrame); 0 without sensor
   // With truth (and sensor):
   bool hasTruth = false;
   Mat3 trueR_VW = Mat3::Identity();

@@ -119,15 +119,24 @@ Eigen::Matrix3d CorrectionFilter::sensorNoiseRad2() const {
 
 void CorrectionFilter::takeFrame(const Eigen::Vector3d& frameOffsetsDeg,
                                  const Eigen::Matrix3d& informationRad2) {
+  takeFrame(frameOffsetsDeg, informationRad2, offsetsDeg(), frameCovarianceRad2());
+}
+
+void CorrectionFilter::takeFrame(const Eigen::Vector3d& frameOffsetsDeg,
+                                 const Eigen::Matrix3d& informationRad2,
+                                 const Eigen::Vector3d& fitPriorDeg,
+                                 const Eigen::Matrix3d& fitPriorCovarianceRad2) {
   // Everything relative to the frame's fit x*. At the fit's optimum its matches pull with
-  // y = Pf^-1 (x* - x0) (the prior's pull, reversed), Pf the frame's prior covariance. For
-  // the state, the sensor's noise N adds to the matches' covariance J^-1:
+  // y = Pf^-1 (x* - xf) (the prior's pull, reversed), xf and Pf the fit's prior. For the
+  // state, the sensor's noise N adds to the matches' covariance J^-1:
   // (J^-1 + N)^-1 = (I + J N)^-1 J, and the pull likewise, without inverting J.
   const Eigen::Matrix3d P = P_.topLeftCorner<3, 3>();
   const Eigen::Matrix3d N = sensorNoiseRad2();
+  Eigen::Vector3d fitFromPrior = degToRad(1.0) * (frameOffsetsDeg - fitPriorDeg);
+  fitFromPrior(2) = wrapRad(fitFromPrior(2));
+  const Eigen::Vector3d y = fitPriorCovarianceRad2.ldlt().solve(fitFromPrior);
   Eigen::Vector3d toFit = degToRad(1.0) * frameOffsetsDeg - x_.head<3>();  // x* - x0
   toFit(2) = wrapRad(toFit(2));
-  const Eigen::Vector3d y = (P + N).ldlt().solve(toFit);
   const Eigen::PartialPivLU<Eigen::Matrix3d> damp(Eigen::Matrix3d::Identity() +
                                                   informationRad2 * N);
   Eigen::Matrix3d J = damp.solve(informationRad2);
@@ -135,7 +144,7 @@ void CorrectionFilter::takeFrame(const Eigen::Vector3d& frameOffsetsDeg,
   const Eigen::Matrix3d Pinv = P.inverse();
   const Eigen::Matrix3d posteriorInformation = Pinv + J;
   const Eigen::Matrix3d posteriorCovariance = posteriorInformation.inverse();
-  // Posterior mean, relative to x*: the prior's pull from x0 and the matches' from x*.
+  // Posterior mean, relative to x*: the state's pull from x0 and the matches' from x*.
   const Eigen::Vector3d fromFit = posteriorCovariance * (Pinv * (-toFit) + damp.solve(y));
   const Eigen::Vector3d posterior = x_.head<3>() + toFit + fromFit;
   conditionOnOffsets(radToDeg(1.0) * posterior,

@@ -73,6 +73,10 @@ class CorrectionFilter {
   // through their correlation the gain and the rate, move by the Kalman update for that
   // measurement with the sensor's noise added.
   void takeFrame(const Eigen::Vector3d& frameOffsetsDeg, const Eigen::Matrix3d& informationRad2);
+  // The same for a fit solved with another prior (deg, rad^2), e.g. one that a visual gyro
+  // moved: only what the matches added goes into the state.
+  void takeFrame(const Eigen::Vector3d& frameOffsetsDeg, const Eigen::Matrix3d& informationRad2,
+                 const Eigen::Vector3d& fitPriorDeg, const Eigen::Matrix3d& fitPriorCovarianceRad2);
 
   // A direct measurement z of a frame's offsets (deg) with covariance (rad^2), taken as a
   // frame (takeFrame) unless its innovation is beyond gateSigma sigmas (a mismatch): then

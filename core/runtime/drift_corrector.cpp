@@ -95,6 +95,8 @@ std::string CompensatorOptions::check() const {
     err << "landmarkRollSigmaDeg must be positive, got " << landmarkRollSigmaDeg;
   else if (const std::string f = filterOptions().check(); !f.empty())
     err << f;
+  else if (const std::string g = visualGyroOptions.check(); visualGyro && !g.empty())
+    err << g;
   return err.str();
 }
 
@@ -124,6 +126,8 @@ DriftCorrector::DriftCorrector(const CameraIntrinsics& camera, std::vector<Landm
       landmarks_(std::move(landmarks)),
       options_(options),
       filter_(options.filterOptions()) {
+  if (options_.mode == CorrectionMode::kFull && options_.visualGyro)
+    gyro_.emplace(camera, options_.visualGyroOptions);
   rebuildTracked();
 }
 
@@ -224,8 +228,18 @@ FrameResult DriftCorrector::processFrame(int64_t tNs, const cv::Mat& image,
     lastSensorAzimuthDeg_ = sensorAzimuthDeg;
     if (wide) filter_.resetOffsets(filter_.offsetsDeg());
     takeFilterCorrection();
+    fitPriorCovarianceRad2_ = filter_.frameCovarianceRad2();
   }
   lastTNs_ = tNs;
+  // The visual gyro's chain moves the prediction where the last update was weak; after a
+  // good one it is left for the frames that do not update.
+  constexpr int kGoodUpdate = 3;
+  bool gyroTracked = false;
+  if (gyro_ && wide) chainR_.reset();
+  if (gyro_ && chainR_ && previousUsed_ < kGoodUpdate) {
+    gyroTracked = true;
+    stepVisualGyro(r, image, R_VW_sensor);
+  }
   r.before = correction_;
   const Mat3 R_pred = correction_.apply(R_VW_sensor);  // step 1 of 3.4
   r.landmarks.reserve(tracked_.size());
@@ -245,6 +259,22 @@ FrameResult DriftCorrector::processFrame(int64_t tNs, const cv::Mat& image,
   } else if (r.visible > 0) {
     ++framesWithoutUpdate_;
   }
+  if (gyro_) {
+    if (r.updated) {
+      // The chain restarts at the landmarks' fit.
+      if (!gyroTracked) gyro_->remember(image);
+      chainR_ = correction_.apply(R_VW_sensor);
+      chainVarianceRad2_ = lastFitCovarianceRad2_.diagonal();
+    } else if (!gyroTracked && chainR_) {
+      stepVisualGyro(r, image, R_VW_sensor);
+    } else if (!gyroTracked) {
+      gyro_->remember(image);
+      chainR_ = correction_.apply(R_VW_sensor);
+      chainVarianceRad2_ = filter_.frameCovarianceRad2().diagonal();
+    }
+  }
+  previousUsed_ = r.updated ? r.used : 0;
+  lastSensorR_ = R_VW_sensor;
   r.after = correction_;
   const Mat3 R_after = correction_.apply(R_VW_sensor);
   for (size_t i = 0; i < r.landmarks.size(); ++i) {
@@ -256,6 +286,46 @@ FrameResult DriftCorrector::processFrame(int64_t tNs, const cv::Mat& image,
   r.costUs =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   return r;
+}
+
+bool DriftCorrector::stepVisualGyro(FrameResult& r, const cv::Mat& image, const Mat3& R_sensor) {
+  const std::optional<VisualRotation> step = gyro_->track(image);
+  if (step) {
+    chainR_ = step->R_currentPrevious * *chainR_;
+    chainVarianceRad2_ += Eigen::Vector3d::Constant(std::pow(degToRad(step->sigmaDeg), 2));
+  } else {
+    // No rotation from the images (a fast turn, a blank view): the chain keeps its offsets
+    // from the sensor over this step, the azimuth moved by the filter's gain, at the cost
+    // of the sensor's noise on both readings.
+    const EulerZXY was = toEuler(*chainR_), sensorWas = toEuler(lastSensorR_),
+                   now = toEuler(R_sensor);
+    const double turnDeg = wrapDeg(now.azimuthDeg - sensorWas.azimuthDeg);
+    chainR_ = fromEuler(
+        now.rollDeg + (was.rollDeg - sensorWas.rollDeg),
+        now.pitchDeg + (was.pitchDeg - sensorWas.pitchDeg),
+        now.azimuthDeg + wrapDeg(was.azimuthDeg - sensorWas.azimuthDeg) + filter_.gain() * turnDeg);
+    chainVarianceRad2_ +=
+        2.0 * Eigen::Vector3d::Constant(std::pow(degToRad(options_.sensorNoiseDeg), 2));
+  }
+  // Two estimates of this frame's offsets with independent errors: the chain's (the visual
+  // gyro's noise since the last update) and the filter's prediction (the sensor's errors).
+  const EulerZXY chain = toEuler(*chainR_), sensor = toEuler(R_sensor);
+  Eigen::Vector3d towardsChain(
+      chain.rollDeg - sensor.rollDeg - correction_.rollDeg,
+      chain.pitchDeg - sensor.pitchDeg - correction_.pitchDeg,
+      wrapDeg(chain.azimuthDeg - sensor.azimuthDeg - correction_.azimuthDeg));
+  towardsChain *= degToRad(1.0);
+  const Eigen::Matrix3d F = filter_.frameCovarianceRad2();
+  const Eigen::Matrix3d gain = F * (F + Eigen::Matrix3d(chainVarianceRad2_.asDiagonal())).inverse();
+  const Eigen::Vector3d shiftDeg = radToDeg(1.0) * (gain * towardsChain);
+  correction_.rollDeg += shiftDeg(0);
+  correction_.pitchDeg += shiftDeg(1);
+  correction_.azimuthDeg = wrapDeg(correction_.azimuthDeg + shiftDeg(2));
+  const Eigen::Matrix3d fused = F - gain * F;
+  fitPriorCovarianceRad2_ = 0.5 * (fused + fused.transpose());
+  r.visualRotation = step.has_value();
+  r.visualInliers = step ? step->inliers : 0;
+  return r.visualRotation;
 }
 
 bool DriftCorrector::updatePaper(FrameResult& r, const Mat3& /*R_sensor*/, bool wide) {
@@ -361,7 +431,7 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
   // A match is a unit direction accurate to matchSigmaPx at the focal length.
   const double sigmaRad = options_.matchSigmaPx / patchFocalPx(camera_.intrinsics());
   const double weight = 1.0 / (sigmaRad * sigmaRad);
-  const Eigen::Matrix3d prior = filter_.frameCovarianceRad2();
+  const Eigen::Matrix3d prior = fitPriorCovarianceRad2_;
   // Innovation gate against the prediction: a landmark far outside what the filter's
   // uncertainty and the match accuracy allow is a mismatch, even when it is alone.
   {
@@ -433,7 +503,8 @@ bool DriftCorrector::updateFull(FrameResult& r, const Mat3& R_sensor, bool wide)
   if (!wide && step.cwiseAbs().maxCoeff() > options_.maxStepDeg) return false;
   // The filter takes what the matches added to the prior; the frame's correction is the
   // fit itself, which follows the sensor's noise on this reading too.
-  filter_.takeFrame(x, JtJ - priorInfo);
+  filter_.takeFrame(x, JtJ - priorInfo, x0, prior);
+  lastFitCovarianceRad2_ = JtJ.inverse();
   takeFilterCorrection();
   correction_.rollDeg = x(0);
   correction_.pitchDeg = x(1);

@@ -11,6 +11,7 @@
 #include "core/runtime/correction_filter.h"
 #include "core/vision/landmark.h"
 #include "core/vision/template_rotation.h"
+#include "core/vision/visual_gyro.h"
 
 namespace vantage {
 
@@ -57,6 +58,12 @@ struct CompensatorOptions {
   double gainSigma = 0.02;
   double rateSigmaDegPerSec = 0.02;
   double sensorNoiseDeg = 0.05;  // the sensor's white noise per reading and angle
+  // Full mode: on frames where no landmark updates, the camera's own rotation since the last
+  // frame (core/vision/visual_gyro.h), chained from the last frame that did, is weighed
+  // against the filter's prediction by their variances, so that the correction follows the
+  // sensor's tilt and noise through views without landmarks.
+  bool visualGyro = true;
+  VisualGyroOptions visualGyroOptions;
   // Full mode: each match also measures the template's in-plane rotation
   // (core/vision/template_rotation.h), so that one landmark observes roll as well as azimuth
   // and pitch. Its sigma is the fit's own, at least landmarkRollSigmaDeg (the template's
@@ -128,6 +135,10 @@ struct FrameResult {
   int visible = 0, reliable = 0, used = 0;
   bool updated = false;
   bool reacquiring = false;  // the wide search ran on this frame
+  // Full mode with CompensatorOptions::visualGyro, on a frame without an update: the
+  // correction came from the visual gyro's chain, and how many tracks agreed.
+  bool visualRotation = false;
+  int visualInliers = 0;
   DriftCorrection before, after;
   double costUs = 0.0;  // wall time of this correction step
   std::vector<LandmarkObservation> landmarks;
@@ -166,6 +177,10 @@ class DriftCorrector {
   bool updateFull(FrameResult& r, const Mat3& R_sensor, bool wide);
   // correction_ from the filter, referred to the sensor's azimuth of the current frame.
   void takeFilterCorrection();
+  // Moves the chain by the visual gyro's rotation to this frame and the correction to the
+  // chain's and the filter's estimates weighed together (fitPriorCovarianceRad2_ their
+  // covariance); false when the gyro had no rotation (the chain then follows the sensor).
+  bool stepVisualGyro(FrameResult& r, const cv::Mat& image, const Mat3& R_sensor);
 
   PinholeCamera camera_;
   std::vector<Landmark> landmarks_;
@@ -173,6 +188,15 @@ class DriftCorrector {
   CompensatorOptions options_;
   DriftCorrection correction_;
   CorrectionFilter filter_;  // full mode
+  // The visual gyro's chain: the orientation from the last update on, and the variance of
+  // each of its axes (rad^2); the fit's covariance of the last update starts it.
+  std::optional<VisualGyro> gyro_;
+  std::optional<Mat3> chainR_;
+  Eigen::Vector3d chainVarianceRad2_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d lastFitCovarianceRad2_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d fitPriorCovarianceRad2_ = Eigen::Matrix3d::Identity();  // this frame's
+  int previousUsed_ = 0;                 // landmarks the previous frame's update used (0: none)
+  Mat3 lastSensorR_ = Mat3::Identity();  // the previous frame's sensor orientation
   std::optional<int64_t> lastTNs_;
   std::optional<double> lastSensorAzimuthDeg_;
   int framesWithoutUpdate_ = 0;

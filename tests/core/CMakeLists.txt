@@ -45,6 +45,7 @@ vantage_add_test(core/vision template_rotation vision/template_rotation_test.cpp
 target_link_libraries(test_core_vision_template_rotation PRIVATE opencv_video)
 vantage_add_test(core/vision wireframe vision/wireframe_test.cpp)
 vantage_add_test(core/vision view_registration vision/view_registration_test.cpp)
+vantage_add_test(core/vision visual_gyro vision/visual_gyro_test.cpp)
 vantage_add_test(core/vision wireframe_alignment vision/wireframe_alignment_test.cpp)
 vantage_add_test(core/vision ready_models vision/ready_models_test.cpp)
 

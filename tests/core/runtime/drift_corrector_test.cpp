@@ -254,6 +254,38 @@ TEST_F(DriftCorrectorTest, NoUpdateWithoutEnoughLandmarks) {
   EXPECT_EQ(corrector.correction().azimuthDeg, 0.0);
 }
 
+// Past the landmarks (captured around azimuth 0..60) the head turns on to 150 while the
+// sensor's pitch error grows by 0.5 deg and its azimuth runs 1 % fast: with the visual gyro
+// the correction follows the camera's own rotation; without, it holds the last update's.
+TEST_F(DriftCorrectorTest, VisualGyroCarriesTheCorrectionPastTheLandmarks) {
+  auto run = [&](bool visualGyro) {
+    CompensatorOptions options;
+    options.mode = CorrectionMode::kFull;
+    options.visualGyro = visualGyro;
+    DriftCorrector corrector(view_.intrinsics(), landmarks_, options);
+    double worstBeyondDeg = 0;
+    int bridged = 0;
+    for (int f = 0; f < 120; ++f) {
+      const double azimuthDeg = 20.0 + 1.2 * f;  // 20 .. 163
+      const Mat3 truth = fromEuler(0.3, 2.0, azimuthDeg);
+      const double pitchErrorDeg = f < 30 ? 0.0 : 0.5 * (f - 30) / 90.0;
+      const Mat3 sensor = fromEuler(0.3, 2.0 + pitchErrorDeg, 20.0 + 1.01 * (azimuthDeg - 20.0));
+      const FrameResult r = corrector.processFrame(f * 33'333'333LL, view_.render(truth), sensor);
+      bridged += r.visualRotation;
+      if (azimuthDeg > 100 && r.visible == 0)
+        worstBeyondDeg =
+            std::max(worstBeyondDeg, rotationAngleDeg(corrector.correction().apply(sensor), truth));
+    }
+    return std::make_pair(worstBeyondDeg, bridged);
+  };
+  const auto [withDeg, withBridged] = run(true);
+  const auto [withoutDeg, withoutBridged] = run(false);
+  EXPECT_GT(withBridged, 40);
+  EXPECT_EQ(withoutBridged, 0);
+  EXPECT_LT(withDeg, 0.08) << "without: " << withoutDeg;  // 1 px; measured 0.047
+  EXPECT_GT(withoutDeg, 0.2) << "with: " << withDeg;      // measured 0.28
+}
+
 TEST(CompensatorOptions, CheckNamesTheProblem) {
   CompensatorOptions o;
   EXPECT_TRUE(o.check().empty());

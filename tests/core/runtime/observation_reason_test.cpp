@@ -129,6 +129,10 @@ TEST_F(ObservationReason, AStepBeyondTheLimitIsARejectedJump) {
 TEST_F(ObservationReason, FullModeGatesAJumpAgainstItsPrediction) {
   CompensatorOptions options;
   options.mode = CorrectionMode::kFull;
+  options.sensorNoiseDeg = 0.003;  // a fibre-optic gyro's: a reading cannot jump 0.3 deg
+  // The visual gyro would see the camera hold still while the sensor jumps, and move the
+  // prediction with the jump (drift_corrector_test.cpp).
+  options.visualGyro = false;
   std::vector<Landmark> one(landmarks_.begin(), landmarks_.begin() + 1);
   DriftCorrector c(view_.intrinsics(), one, options);
   // Frames 1 ms apart: the offsets may wander by ~0.01 deg between them.
