@@ -6,10 +6,10 @@
 # (tests/core/sim/simulator_prefix_test.cpp).
 #
 #   scripts/experiment.sh --panorama city --sensor fog --mode paper --minutes 40 --seed 1 \
-#       --out /tmp/exp [--build-dir build] [--initial-azimuth-deg 30] [--landmarks 10]
+#       --out /tmp/exp [--build-dir build] [--initial-azimuth-deg 30] [--landmarks 40]
 set -euo pipefail
 
-panorama="" sensor=fog mode=paper minutes=40 seed=1 out="" build=build azimuth=30 landmarks=10
+panorama="" sensor=fog mode=paper minutes=40 seed=1 out="" build=build azimuth=30 landmarks=40
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --panorama) panorama=$2; shift 2 ;;

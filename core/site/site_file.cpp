@@ -619,8 +619,9 @@ std::optional<int> readMatcher(const Node& m, SiteMatcher& out) {
   take(m.number("reacquire_agreement_deg", 0, 180), t.reacquireAgreementDeg);
   // Optional: off in sites written before it, as by default.
   if (const Node r = m.get("landmark_roll", false)) take(r.asBool(), t.landmarkRoll);
-  // Optional: on when absent, the runtime's default, in sites written before it too.
+  // Optional: on when absent, the runtime's defaults, in sites written before them too.
   if (const Node r = m.get("azimuth_model", false)) take(r.asBool(), t.azimuthModel);
+  if (const Node r = m.get("visual_gyro", false)) take(r.asBool(), t.visualGyro);
   if (ok) {
     const std::string why = t.check();
     if (!why.empty()) m.fail(why);
@@ -1155,6 +1156,7 @@ class Writer {
     m["reacquire_agreement_deg"] = num("/matcher/reacquire_agreement_deg", t.reacquireAgreementDeg);
     m["landmark_roll"] = t.landmarkRoll;
     m["azimuth_model"] = t.azimuthModel;
+    m["visual_gyro"] = t.visualGyro;
     doc["matcher"] = m;
 
     ojson lms = ojson::array();

@@ -134,6 +134,7 @@ Site makeSite(int n, int landmarks, unsigned seed) {
   s.matcher.compensator.reacquireAgreementDeg = r.uniform(0.1, 0.5);
   s.matcher.compensator.landmarkRoll = seed % 2 == 0;
   s.matcher.compensator.azimuthModel = seed % 3 != 0;
+  s.matcher.compensator.visualGyro = seed % 4 != 1;
   for (int i = 0; i < landmarks; ++i) {
     Landmark lm;
     lm.id = 3 * i + 1;
@@ -199,6 +200,7 @@ void expectSameSite(const Site& a, const Site& b) {
   EXPECT_EQ(ta.reacquireAgreementDeg, tb.reacquireAgreementDeg);
   EXPECT_EQ(ta.landmarkRoll, tb.landmarkRoll);
   EXPECT_EQ(ta.azimuthModel, tb.azimuthModel);
+  EXPECT_EQ(ta.visualGyro, tb.visualGyro);
   ASSERT_EQ(a.landmarks.size(), b.landmarks.size());
   for (size_t i = 0; i < a.landmarks.size(); ++i) {
     const Landmark &la = a.landmarks[i], &lb = b.landmarks[i];
@@ -649,7 +651,7 @@ TEST(SiteFile, ReportsEveryMissingField) {
       // optional, off when absent (sites before it)
       "/matcher/landmark_roll",
       // optional, on when absent
-      "/matcher/azimuth_model"};
+      "/matcher/azimuth_model", "/matcher/visual_gyro"};
   const json valid = validDoc();
   int checked = 0;
   std::function<void(const json&, const std::string&)> walk = [&](const json& v,
@@ -1183,21 +1185,28 @@ TEST(SiteFile, LandmarkRollRoundTripsAndIsOptional) {
                                                       "expected true or false, got a string")));
 }
 
-TEST(SiteFile, AzimuthModelRoundTripsAndIsOnWhenAbsent) {
-  json doc = validDoc();
-  doc["matcher"]["azimuth_model"] = false;
-  const Site off = parseSite(doc.dump(), "");
-  EXPECT_FALSE(off.matcher.compensator.azimuthModel);
-  TempDir dir;
-  const std::string path = dir / "site.json";
-  saveSite(off, path);
-  EXPECT_FALSE(loadSite(path).matcher.compensator.azimuthModel);
-  // Sites written before it get the runtime's default: on.
-  doc["matcher"].erase("azimuth_model");
-  EXPECT_TRUE(parseSite(doc.dump(), "").matcher.compensator.azimuthModel);
-  doc["matcher"]["azimuth_model"] = 1;
-  EXPECT_THAT(problemsOfDoc(doc), ElementsAre(Problem("/matcher/azimuth_model",
-                                                      "expected true or false, got a number")));
+TEST(SiteFile, AzimuthModelAndVisualGyroRoundTripAndAreOnWhenAbsent) {
+  for (const std::string key : {"azimuth_model", "visual_gyro"}) {
+    SCOPED_TRACE(key);
+    auto flag = [&](const Site& site) {
+      const CompensatorOptions& c = site.matcher.compensator;
+      return key == "azimuth_model" ? c.azimuthModel : c.visualGyro;
+    };
+    json doc = validDoc();
+    doc["matcher"][key] = false;
+    const Site off = parseSite(doc.dump(), "");
+    EXPECT_FALSE(flag(off));
+    TempDir dir;
+    const std::string path = dir / "site.json";
+    saveSite(off, path);
+    EXPECT_FALSE(flag(loadSite(path)));
+    // Sites written before it get the runtime's default: on.
+    doc["matcher"].erase(key);
+    EXPECT_TRUE(flag(parseSite(doc.dump(), "")));
+    doc["matcher"][key] = 1;
+    EXPECT_THAT(problemsOfDoc(doc),
+                ElementsAre(Problem("/matcher/" + key, "expected true or false, got a number")));
+  }
 }
 
 }  // namespace
