@@ -109,8 +109,9 @@ TEST_F(VantageTrackTest, CorrectsTheDriftAndWritesEveryOutput) {
   // the drift while no landmark is in view (9 s of this run look at the sky).
   EXPECT_NEAR(j["uncorrected_drift_deg_per_hour"].get<double>(), 300.0, 40.0);
   EXPECT_GT(raw["p99_px"].get<double>(), 20.0);
-  // The bound of this short run, authored with the landmark adjustment (measured: median
-  // 0.24, p99 0.58, max 0.59 px; the 40-minute runs are in docs/results.md).
+  // The bound of this short run, authored with the landmark adjustment (measured with the
+  // visual gyro: median 0.27, p99 0.61, max 0.63 px; the 40-minute runs are in
+  // docs/results.md).
   EXPECT_LT(fixed["median_px"].get<double>(), 0.5);
   EXPECT_LT(fixed["p99_px"].get<double>(), 1.5);
   EXPECT_LT(fixed["median_px"].get<double>(), 0.25 * raw["median_px"].get<double>());
