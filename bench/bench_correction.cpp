@@ -7,8 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "bench/noise_panorama.h"
 #include "core/runtime/drift_corrector.h"
-#include "core/sensor/panorama.h"
 
 namespace vantage {
 namespace {
@@ -23,13 +23,8 @@ struct Scene {
 const Scene& scene() {
   static const Scene s = [] {
     Scene sc;
-    cv::Mat noise(1024, 2048, CV_8UC1);
-    cv::RNG rng(7);
-    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
-    cv::GaussianBlur(noise, noise, cv::Size(0, 0), 2.0);
-    cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
-    auto pano = std::make_shared<Panorama>(Panorama::fromImage(noise, "noise"));
-    sc.view = std::make_unique<PanoramaCamera>(pano, CameraIntrinsics::paperCamera());
+    sc.view = std::make_unique<PanoramaCamera>(bench::noisePanorama(7, 2.0),
+                                               CameraIntrinsics::paperCamera());
     const PinholeCamera camera(sc.view->intrinsics());
     sc.truth = fromEuler(7.3, 4.0, 30.0);
     sc.frame = sc.view->render(sc.truth);

@@ -12,7 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "core/sensor/panorama.h"
+#include "bench/noise_panorama.h"
 #include "core/vision/visual_gyro.h"
 
 namespace vantage {
@@ -27,13 +27,8 @@ struct Turn {
 const Turn& turn() {
   static const Turn t = [] {
     Turn tu;
-    cv::Mat noise(1024, 2048, CV_8UC1);
-    cv::RNG rng(11);
-    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
-    cv::GaussianBlur(noise, noise, cv::Size(0, 0), 2.5);
-    cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
-    auto pano = std::make_shared<Panorama>(Panorama::fromImage(noise, "noise"));
-    tu.view = std::make_unique<PanoramaCamera>(pano, CameraIntrinsics::paperCamera());
+    tu.view = std::make_unique<PanoramaCamera>(bench::noisePanorama(11, 2.5),
+                                               CameraIntrinsics::paperCamera());
     std::vector<int> order;
     for (int k = 0; k < 24; ++k) order.push_back(k);
     for (int k = 22; k > 0; --k) order.push_back(k);
