@@ -151,6 +151,7 @@ void DriftCorrector::addLandmark(const Landmark& landmark) {
 void DriftCorrector::setCorrection(const DriftCorrection& c) {
   correction_ = c;
   if (options_.mode != CorrectionMode::kFull) return;
+  chainR_.reset();  // the visual gyro's chain would pull it back to the old one
   filter_.resetOffsets(Eigen::Vector3d(c.rollDeg, c.pitchDeg, c.azimuthDeg));
   takeFilterCorrection();
 }

@@ -286,6 +286,24 @@ TEST_F(DriftCorrectorTest, VisualGyroCarriesTheCorrectionPastTheLandmarks) {
   EXPECT_GT(withoutDeg, 0.2) << "with: " << withDeg;      // measured 0.28
 }
 
+// An injected correction (the tool's "inject drift") stays until a landmark pulls it back:
+// the visual gyro's chain does not undo it, even where no landmark is in view.
+TEST_F(DriftCorrectorTest, InjectedCorrectionIsNotUndoneByTheVisualGyro) {
+  CompensatorOptions options;
+  options.mode = CorrectionMode::kFull;
+  DriftCorrector corrector(view_.intrinsics(), landmarks_, options);
+  auto frameAt = [&](int f) {
+    const Mat3 truth = fromEuler(0.0, 1.0, 150.0 + 0.5 * f);  // no landmark in view
+    return corrector.processFrame(f * 33'333'333LL, view_.render(truth), truth);
+  };
+  for (int f = 0; f < 5; ++f) EXPECT_EQ(frameAt(f).visible, 0);
+  DriftCorrection injected = corrector.correction();
+  injected.azimuthDeg += 0.3;
+  corrector.setCorrection(injected);
+  for (int f = 5; f < 10; ++f) frameAt(f);
+  EXPECT_NEAR(corrector.correction().azimuthDeg, injected.azimuthDeg, 0.01);
+}
+
 TEST(CompensatorOptions, CheckNamesTheProblem) {
   CompensatorOptions o;
   EXPECT_TRUE(o.check().empty());
