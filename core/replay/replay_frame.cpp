@@ -15,7 +15,7 @@ ReplayFrame recordFrame(const CheckPoints& checkPoints, int64_t tNs,
     r.reliable = result->reliable;
     r.used = result->used;
     r.updated = result->updated;
-    r.visualInliers = result->visualRotation ? result->visualInliers : 0;
+    r.visualInliers = result->visualInliers;
     r.costUs = result->costUs;
   } else {
     r.correction = current;

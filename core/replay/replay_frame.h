@@ -21,7 +21,7 @@ struct ReplayFrame {
   DriftCorrection correction;  // after this frame
   int visible = 0, reliable = 0, used = 0;
   bool updated = false;
-  int visualInliers = 0;  // the visual gyro's agreeing tracks when it bridged the frame, else 0
+  int visualInliers = 0;  // the visual gyro's agreeing tracks on the frame, else 0
   double costUs = 0.0;    // the correction step (DriftCorrector::processFrame); 0 without sensor
   // With truth (and sensor):
   bool hasTruth = false;

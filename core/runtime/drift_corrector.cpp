@@ -289,7 +289,7 @@ FrameResult DriftCorrector::processFrame(int64_t tNs, const cv::Mat& image,
   return r;
 }
 
-bool DriftCorrector::stepVisualGyro(FrameResult& r, const cv::Mat& image, const Mat3& R_sensor) {
+void DriftCorrector::stepVisualGyro(FrameResult& r, const cv::Mat& image, const Mat3& R_sensor) {
   const std::optional<VisualRotation> step = gyro_->track(image);
   if (step) {
     chainR_ = step->R_currentPrevious * *chainR_;
@@ -326,7 +326,6 @@ bool DriftCorrector::stepVisualGyro(FrameResult& r, const cv::Mat& image, const 
   fitPriorCovarianceRad2_ = 0.5 * (fused + fused.transpose());
   r.visualRotation = step.has_value();
   r.visualInliers = step ? step->inliers : 0;
-  return r.visualRotation;
 }
 
 bool DriftCorrector::updatePaper(FrameResult& r, const Mat3& /*R_sensor*/, bool wide) {

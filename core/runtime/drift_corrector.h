@@ -51,8 +51,8 @@ struct CompensatorOptions {
   // drift rate (core/runtime/correction_filter.h), which carry the azimuth through sectors
   // with no landmark; the initial sigmas are of a MEMS-class sensor's errors. The azimuth
   // offset then wanders by the smaller walk: what the gain and the rate leave (measured in
-  // docs/results.md, "The azimuth model"; with the larger walk the gain came out 2x the
-  // sensor's).
+  // docs/results.md, "How the defaults were chosen"; with the larger walk the gain came
+  // out 2x the sensor's).
   bool azimuthModel = true;
   double modelledAzimuthWalkDegPerSqrtSec = 0.03;
   double gainSigma = 0.02;
@@ -135,8 +135,9 @@ struct FrameResult {
   int visible = 0, reliable = 0, used = 0;
   bool updated = false;
   bool reacquiring = false;  // the wide search ran on this frame
-  // Full mode with CompensatorOptions::visualGyro, on a frame without an update: the
-  // correction came from the visual gyro's chain, and how many tracks agreed.
+  // Full mode with CompensatorOptions::visualGyro: the visual gyro gave this frame's
+  // rotation (its chain moved the prediction, or the correction where no landmark updated),
+  // and how many tracks agreed (0 otherwise).
   bool visualRotation = false;
   int visualInliers = 0;
   DriftCorrection before, after;
@@ -159,8 +160,6 @@ class DriftCorrector {
   void setCorrection(const DriftCorrection& c);
   const std::vector<Landmark>& landmarks() const { return landmarks_; }
   const CompensatorOptions& options() const { return options_; }
-  // Full mode's estimator: the offsets, the gain and the rate with their covariance.
-  const CorrectionFilter& filter() const { return filter_; }
   const PinholeCamera& camera() const { return camera_; }
   bool lost() const { return framesWithoutUpdate_ >= options_.lostAfterFrames; }
 
@@ -179,8 +178,8 @@ class DriftCorrector {
   void takeFilterCorrection();
   // Moves the chain by the visual gyro's rotation to this frame and the correction to the
   // chain's and the filter's estimates weighed together (fitPriorCovarianceRad2_ their
-  // covariance); false when the gyro had no rotation (the chain then follows the sensor).
-  bool stepVisualGyro(FrameResult& r, const cv::Mat& image, const Mat3& R_sensor);
+  // covariance). Without a rotation from the images the chain follows the sensor.
+  void stepVisualGyro(FrameResult& r, const cv::Mat& image, const Mat3& R_sensor);
 
   PinholeCamera camera_;
   std::vector<Landmark> landmarks_;

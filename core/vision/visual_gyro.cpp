@@ -43,10 +43,9 @@ void VisualGyro::remember(const cv::Mat& image) {
 Mat3 VisualGyro::fit(const std::vector<int>& which) const {
   // Kabsch: the rotation R minimising sum |b_current - R b_previous|^2.
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  for (int i : which) {
-    const Vec3 current = camera_.backProject(currentPx_[static_cast<size_t>(i)]);
-    H += previousBearings_[static_cast<size_t>(i)] * current.transpose();
-  }
+  for (int i : which)
+    H += previousBearings_[static_cast<size_t>(i)] *
+         currentBearings_[static_cast<size_t>(i)].transpose();
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
   D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
@@ -89,6 +88,7 @@ std::optional<VisualRotation> VisualGyro::track(const cv::Mat& image) {
   std::optional<VisualRotation> out;
   previousBearings_.clear();
   currentPx_.clear();
+  currentBearings_.clear();
   std::vector<cv::Point2f> kept;
   if (static_cast<int>(previousPoints_.size()) >= options_.minInliers) {
     std::vector<uchar> status;
@@ -102,6 +102,7 @@ std::optional<VisualRotation> VisualGyro::track(const cv::Mat& image) {
       previousBearings_.push_back(
           camera_.backProject(Vec2(previousPoints_[i].x, previousPoints_[i].y)));
       currentPx_.push_back(px);
+      currentBearings_.push_back(camera_.backProject(px));
     }
     result.tracked = static_cast<int>(currentPx_.size());
   }

@@ -65,7 +65,8 @@ class VisualGyro {
   std::vector<cv::Point2f> points_;
   std::vector<Vec3> previousBearings_;
   std::vector<Vec2> currentPx_;
-  std::mt19937 random_{1};  // fixed: the same images give the same rotation
+  std::vector<Vec3> currentBearings_;  // back-projected once: RANSAC fits them many times
+  std::mt19937 random_{1};             // fixed: the same images give the same rotation
 };
 
 }  // namespace vantage
